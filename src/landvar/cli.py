@@ -1,0 +1,75 @@
+"""``landvar`` command-line interface.
+
+Each subcommand lives in its own module under :mod:`landvar.commands` with two functions,
+``add_arguments(parser)`` and ``run(args) -> int``. Modules are imported only when their
+subcommand runs, so ``landvar --help`` and Snakemake's DAG building compile no numba code.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import os
+import sys
+from collections.abc import Sequence
+
+#: subcommand -> (module under landvar.commands, one-line help)
+COMMANDS: dict[str, tuple[str, str]] = {
+    "route": ("route", "D-infinity routing and catchment area of an elevation field"),
+}
+
+
+def _prepare_environment() -> None:
+    # Non-interactive plotting everywhere; a per-user numba cache when the user set none
+    # (shared caches on clusters collide between users).
+    os.environ.setdefault("MPLBACKEND", "Agg")
+    if "NUMBA_CACHE_DIR" not in os.environ:
+        base = os.environ.get("XDG_CACHE_HOME", os.path.join(os.path.expanduser("~"), ".cache"))
+        os.environ["NUMBA_CACHE_DIR"] = os.path.join(base, "landvar", "numba")
+
+
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The top-level parser; only ``command``'s module is imported to add its arguments."""
+    from landvar import __version__
+
+    parser = argparse.ArgumentParser(
+        prog="landvar",
+        description="Landscape evolution steady states, optimal channel networks and "
+        "variational diagnostics (netCDF in, netCDF out).",
+    )
+    parser.add_argument("--version", action="version", version=f"landvar {__version__}")
+    parser.add_argument(
+        "-v", "--verbose", action="count", default=0, help="more log output (repeatable)"
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (module, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        if name == command:
+            importlib.import_module(f"landvar.commands.{module}").add_arguments(p)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the process exit status."""
+    args_list = list(sys.argv[1:] if argv is None else argv)
+    command = next((a for a in args_list if a in COMMANDS), None)
+    parser = build_parser(command)
+    args = parser.parse_args(args_list)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    logging.basicConfig(
+        level=logging.DEBUG if args.verbose > 1 else logging.INFO,
+        format="%(asctime)s %(levelname)s %(name)s: %(message)s",
+        stream=sys.stderr,
+    )
+    _prepare_environment()
+    module = importlib.import_module(f"landvar.commands.{COMMANDS[args.command][0]}")
+    try:
+        return int(module.run(args) or 0)
+    except (ValueError, OSError) as exc:
+        # Bad input is reported in one line naming the problem; tracebacks only with -vv.
+        logging.getLogger("landvar").debug("traceback", exc_info=True)
+        print(f"landvar {args.command}: error: {exc}", file=sys.stderr)
+        return 1

@@ -1,0 +1,1 @@
+"""Subcommands of the ``landvar`` CLI: each module has ``add_arguments`` and ``run``."""

@@ -1,0 +1,119 @@
+"""Raster grid description: shape, spacing and node status.
+
+Arrays on a grid are indexed ``[row, col]`` with ``row`` along ``y`` and ``col`` along ``x``;
+node ``(row, col)`` sits at ``x = col * dx``, ``y = row * dx`` [m]. Flat indices are
+``row * nx + col`` (C order). Every edge node is an outlet held at ``h = 0``; it has no cell
+area of its own (science notes §1), so the domain between the outlet edges measures
+``(nx - 1) dx`` by ``(ny - 1) dx``.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import NDArray
+
+MIN_NODES = 3
+
+
+def _check_count(name: str, value: object) -> int:
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise ValueError(f"{name} must be an integer number of nodes, got {value!r}")
+    if int(value) < MIN_NODES:
+        raise ValueError(f"{name} must be at least {MIN_NODES} nodes, got {value}")
+    return int(value)
+
+
+def check_spacing(dx: object, name: str = "dx") -> float:
+    """Return ``dx`` as a float after checking it is a finite positive number [m]."""
+    if isinstance(dx, bool) or not isinstance(dx, numbers.Real):
+        raise ValueError(f"{name} must be a positive number of metres, got {dx!r}")
+    value = float(dx)
+    if not math.isfinite(value) or value <= 0.0:
+        raise ValueError(f"{name} must be finite and > 0 m, got {dx!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class RasterGrid:
+    """An ``ny`` x ``nx`` raster of square cells of side ``dx`` [m] whose edge nodes are outlets.
+
+    Parameters
+    ----------
+    ny, nx : int
+        Number of nodes along y (rows) and x (columns); at least 3 each.
+    dx : float
+        Node spacing [m].
+    """
+
+    ny: int
+    nx: int
+    dx: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "ny", _check_count("ny", self.ny))
+        object.__setattr__(self, "nx", _check_count("nx", self.nx))
+        object.__setattr__(self, "dx", check_spacing(self.dx))
+
+    @classmethod
+    def like(cls, array: NDArray, dx: float) -> RasterGrid:
+        """The grid matching a 2-D array of node values with spacing ``dx`` [m]."""
+        if np.ndim(array) != 2:
+            raise ValueError(f"elevation must be a 2-D array, got {np.ndim(array)} dimension(s)")
+        ny, nx = np.shape(array)
+        return cls(ny=ny, nx=nx, dx=dx)
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """``(ny, nx)``."""
+        return (self.ny, self.nx)
+
+    @property
+    def size(self) -> int:
+        """Number of nodes."""
+        return self.ny * self.nx
+
+    @property
+    def length_x(self) -> float:
+        """Distance between the west and east outlet edges [m]."""
+        return (self.nx - 1) * self.dx
+
+    @property
+    def length_y(self) -> float:
+        """Distance between the south and north outlet edges [m]."""
+        return (self.ny - 1) * self.dx
+
+    @property
+    def domain_area(self) -> float:
+        """Area enclosed by the outlet edges, ``length_x * length_y`` [m^2]."""
+        return self.length_x * self.length_y
+
+    @cached_property
+    def x(self) -> NDArray[np.float64]:
+        """Node x coordinates [m], shape ``(nx,)``."""
+        return np.arange(self.nx, dtype=np.float64) * self.dx
+
+    @cached_property
+    def y(self) -> NDArray[np.float64]:
+        """Node y coordinates [m], shape ``(ny,)``."""
+        return np.arange(self.ny, dtype=np.float64) * self.dx
+
+    @cached_property
+    def is_outlet(self) -> NDArray[np.bool_]:
+        """True on edge nodes (outlets, ``h = 0``), shape ``(ny, nx)``."""
+        mask = np.zeros(self.shape, dtype=bool)
+        mask[0, :] = mask[-1, :] = mask[:, 0] = mask[:, -1] = True
+        mask.flags.writeable = False
+        return mask
+
+    @cached_property
+    def cell_area(self) -> NDArray[np.float64]:
+        """Cell area of each node [m^2]: ``dx^2`` inside, 0 on the outlet edges."""
+        area = np.full(self.shape, self.dx**2)
+        area[self.is_outlet] = 0.0
+        area.flags.writeable = False
+        return area

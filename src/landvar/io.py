@@ -1,0 +1,283 @@
+"""netCDF input/output: the one place in landvar that touches files.
+
+Every file landvar writes is an :class:`xarray.Dataset` with
+
+- CF-style ``units`` and ``long_name`` on every variable and coordinate (from :data:`VARIABLES`,
+  or set by the caller for variables the registry does not know);
+- global attributes ``Conventions``, ``landvar_kind`` (what the file holds, e.g. ``"lem"``),
+  ``landvar_schema_version``, ``landvar_version``, ``landvar_git_commit``;
+- the parameters that made it as ``param_<name>`` attributes and their hash ``params_sha256``
+  (see :func:`attach_parameters`), and the pipeline's ``config_sha256`` when there is one.
+
+No wall-clock timestamp is ever written, so the same inputs give identical files.
+Writes are atomic: the file is written under a temporary name in the target folder, flushed and
+renamed over the target, so an interrupted write never leaves a file that looks finished.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import os
+import subprocess
+import tempfile
+from collections.abc import Mapping
+from dataclasses import dataclass
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+import landvar
+
+#: Bump when the layout of landvar files changes incompatibly; readers refuse other versions.
+SCHEMA_VERSION = 1
+
+#: Prefix of the global attributes that record the parameters that made a file.
+PARAM_PREFIX = "param_"
+
+
+class LandvarFileError(ValueError):
+    """A file is missing, unreadable, truncated, or not a landvar output of the expected kind."""
+
+
+@dataclass(frozen=True)
+class VariableSpec:
+    """Metadata of one netCDF variable: dimensions, CF units and long name."""
+
+    dims: tuple[str, ...]
+    units: str
+    long_name: str
+
+
+#: Registry of the variables landvar writes. Modules add their own with :func:`register`.
+VARIABLES: dict[str, VariableSpec] = {
+    "x": VariableSpec(("x",), "m", "x coordinate of node (column)"),
+    "y": VariableSpec(("y",), "m", "y coordinate of node (row)"),
+    "elevation": VariableSpec(("y", "x"), "m", "surface elevation h"),
+    "contributing_area": VariableSpec(("y", "x"), "m2", "D-infinity contributing area A"),
+    "specific_catchment_area": VariableSpec(
+        ("y", "x"), "m", "D-infinity specific catchment area a = A/dx"
+    ),
+    "facet_slope": VariableSpec(("y", "x"), "1", "slope of the steepest D-infinity facet"),
+    "facet_angle": VariableSpec(("y", "x"), "rad", "D-infinity facet angle r in [0, pi/4]"),
+}
+
+
+def register(name: str, dims: tuple[str, ...], units: str, long_name: str) -> None:
+    """Add (or confirm) a variable in :data:`VARIABLES`; a conflicting definition is an error."""
+    spec = VariableSpec(tuple(dims), units, long_name)
+    old = VARIABLES.get(name)
+    if old is not None and old != spec:
+        raise ValueError(f"variable {name!r} is already registered as {old}, not {spec}")
+    VARIABLES[name] = spec
+
+
+# --------------------------------------------------------------------------- provenance
+
+
+@lru_cache(maxsize=1)
+def git_commit() -> str:
+    """Commit of the landvar source tree (``-dirty`` if modified), or ``"unknown"``."""
+    here = Path(__file__).resolve().parent
+    try:
+        commit = subprocess.run(
+            ["git", "rev-parse", "HEAD"], cwd=here, capture_output=True, text=True, timeout=10
+        )
+        if commit.returncode != 0:
+            return "unknown"
+        status = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no", "--", "."],
+            cwd=here,
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    dirty = "-dirty" if status.returncode == 0 and status.stdout.strip() else ""
+    return commit.stdout.strip() + dirty
+
+
+def _plain(value: object) -> object:
+    """A JSON- and netCDF-attribute-friendly version of a parameter value."""
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, bool):
+        return int(value)  # netCDF has no boolean attribute type
+    if isinstance(value, int | float | str):
+        return value
+    if value is None:
+        return "none"
+    if isinstance(value, list | tuple | np.ndarray):
+        return [_plain(v) for v in value]
+    raise TypeError(f"parameter value {value!r} of type {type(value).__name__} cannot be stored")
+
+
+def params_hash(params: Mapping[str, object]) -> str:
+    """SHA-256 of the canonical JSON of ``params`` (sorted keys, exact float repr)."""
+    plain = {str(k): _plain(v) for k, v in params.items()}
+    for key, value in plain.items():
+        if isinstance(value, float) and not math.isfinite(value):
+            raise ValueError(f"parameter {key!r} is not finite: {value}")
+    text = json.dumps(plain, sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()
+
+
+def attach_parameters(
+    ds: xr.Dataset, params: Mapping[str, object], config_sha256: str | None = None
+) -> xr.Dataset:
+    """Record ``params`` as ``param_<name>`` attributes plus ``params_sha256`` (and config hash)."""
+    out = ds.copy()
+    for key, value in params.items():
+        plain = _plain(value)
+        out.attrs[PARAM_PREFIX + key] = np.asarray(plain) if isinstance(plain, list) else plain
+    out.attrs["params_sha256"] = params_hash(params)
+    if config_sha256 is not None:
+        out.attrs["config_sha256"] = config_sha256
+    return out
+
+
+def read_parameters(ds: xr.Dataset) -> dict[str, object]:
+    """The ``param_<name>`` attributes of ``ds`` as a plain dict (inverse of attach_parameters)."""
+    out: dict[str, object] = {}
+    for key, value in ds.attrs.items():
+        if key.startswith(PARAM_PREFIX):
+            if isinstance(value, np.ndarray):
+                value = value.tolist()
+            elif isinstance(value, np.generic):
+                value = value.item()
+            out[key[len(PARAM_PREFIX) :]] = value
+    return out
+
+
+# --------------------------------------------------------------------------- writing
+
+
+def annotate(ds: xr.Dataset, kind: str) -> xr.Dataset:
+    """Return ``ds`` with registry metadata, ``Conventions`` and landvar provenance attributes.
+
+    Raises
+    ------
+    ValueError
+        If a variable is neither in :data:`VARIABLES` nor carries its own ``units`` and
+        ``long_name``, or its dimensions disagree with the registry.
+    """
+    out = ds.copy()
+    for name in list(out.variables):
+        var = out[name].variable
+        spec = VARIABLES.get(str(name))
+        if spec is not None:
+            if tuple(var.dims) != spec.dims:
+                raise ValueError(
+                    f"variable {name!r} has dims {var.dims}, registry says {spec.dims}"
+                )
+            var.attrs.setdefault("units", spec.units)
+            var.attrs.setdefault("long_name", spec.long_name)
+        missing = [k for k in ("units", "long_name") if k not in var.attrs]
+        if missing:
+            raise ValueError(
+                f"variable {name!r} has no {' or '.join(missing)}: register it with "
+                "landvar.io.register() or set the attributes"
+            )
+    out.attrs.update(
+        {
+            "Conventions": "CF-1.10",
+            "landvar_kind": kind,
+            "landvar_schema_version": SCHEMA_VERSION,
+            "landvar_version": landvar.__version__,
+            "landvar_git_commit": git_commit(),
+        }
+    )
+    return out
+
+
+def _encoding(ds: xr.Dataset) -> dict[str, dict[str, object]]:
+    """Deterministic per-variable encoding: lossless zlib level 4, no fill value on floats."""
+    enc: dict[str, dict[str, object]] = {}
+    for name, var in ds.variables.items():
+        e: dict[str, object] = {}
+        if var.ndim > 0 and var.dtype.kind in "fiub":
+            e.update(zlib=True, complevel=4, shuffle=True)
+        if var.dtype.kind == "f":
+            e["_FillValue"] = None
+        enc[str(name)] = e
+    return enc
+
+
+def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str], kind: str | None = None) -> Path:
+    """Write ``ds`` to netCDF-4 at ``path`` atomically and return the path.
+
+    Parameters
+    ----------
+    ds : xarray.Dataset
+        Data to write; see the module docstring for the metadata it must carry.
+    path : path-like
+        Target file; its folder is created if missing.
+    kind : str, optional
+        Value of ``landvar_kind``; defaults to ``ds.attrs["landvar_kind"]``.
+    """
+    target = Path(path)
+    kind = kind or ds.attrs.get("landvar_kind")
+    if not kind:
+        raise ValueError("write_dataset needs kind= (e.g. 'lem') or a landvar_kind attribute")
+    ds = annotate(ds, str(kind))
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=_encoding(ds))
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+    return target
+
+
+# --------------------------------------------------------------------------- reading
+
+
+def read_dataset(path: str | os.PathLike[str], kind: str | None = None) -> xr.Dataset:
+    """Read a landvar netCDF file fully into memory and close it.
+
+    Parameters
+    ----------
+    path : path-like
+        File written by :func:`write_dataset`.
+    kind : str, optional
+        If given, the file's ``landvar_kind`` must equal it.
+
+    Raises
+    ------
+    LandvarFileError
+        If the file is missing, unreadable or truncated, is not a landvar output, has another
+        schema version, or is of another kind.
+    """
+    source = Path(path)
+    if not source.is_file():
+        raise LandvarFileError(f"{source}: no such file")
+    try:
+        with xr.open_dataset(source, engine="netcdf4") as handle:
+            ds = handle.load()
+    except Exception as exc:  # netCDF4/HDF5 raise OSError, RuntimeError, KeyError...
+        raise LandvarFileError(
+            f"{source}: cannot be read as netCDF (truncated or corrupt?): {exc}"
+        ) from exc
+    if "landvar_schema_version" not in ds.attrs:
+        raise LandvarFileError(f"{source}: not a landvar output (no landvar_schema_version)")
+    version = int(ds.attrs["landvar_schema_version"])
+    if version != SCHEMA_VERSION:
+        raise LandvarFileError(
+            f"{source}: landvar schema version {version}, this landvar reads {SCHEMA_VERSION}; "
+            "regenerate the file"
+        )
+    if kind is not None and ds.attrs.get("landvar_kind") != kind:
+        raise LandvarFileError(
+            f"{source}: holds {ds.attrs.get('landvar_kind')!r} data, expected {kind!r}"
+        )
+    return ds

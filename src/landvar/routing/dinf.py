@@ -1,0 +1,243 @@
+"""D-infinity flow routing and catchment areas (Tarboton 1997), public API.
+
+Conventions (science notes §1, §3):
+
+- Each interior node drains along the steepest of its 8 triangular facets, spanned by a
+  cardinal neighbour ``e1`` and a diagonal neighbour ``e2``: ``s1 = (e0 - e1)/dx``,
+  ``s2 = (e1 - e2)/dx``, ``r = atan2(s2, s1)``, ``s = hypot(s1, s2)``; ``r < 0`` is clipped to 0
+  (``s = s1``), ``r > pi/4`` to ``pi/4`` (``s = (e0 - e2)/(sqrt(2) dx)``). The cardinal receiver
+  gets ``1 - r/(pi/4)``, the diagonal receiver ``r/(pi/4)``.
+- Exact ties between steepest facets (which only symmetric surfaces produce) split the flow
+  equally between the tied facets; this keeps results invariant under the 8 symmetries of the
+  square. Such nodes may have more than two receivers, so ``receivers`` has as many columns as
+  the most demanding node needs (two on any surface without exact ties, and on any surface
+  with pits, where the first steepest facet wins).
+- Edge nodes are outlets: they receive but do not route, and have no cell area.
+- **Pits and flats.** An interior node with no downslope facet would trap flow. When there is
+  any, routing is computed on a *copy* of the surface filled by Priority-Flood + epsilon from the
+  edges (Barnes et al. 2014): every depression is raised to its spill level and given the
+  smallest representable gradient (one ``nextafter`` step per node) towards its spill point, so
+  all flow reaches an outlet. The input elevation is never modified; :attr:`FlowRouting.surface`
+  is the surface actually routed on, :attr:`FlowRouting.n_pits` counts the interior nodes that
+  had no downslope facet and :attr:`FlowRouting.n_raised` the nodes the fill raised. Slopes,
+  angles and proportions are those of the routed surface (the facet slope is ~0 on filled nodes).
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from landvar.grid import RasterGrid
+from landvar.routing import _kernels
+
+# facet k -> (drow, dcol) of its cardinal and diagonal neighbour; see _kernels for the table
+FACET_CARDINAL_OFFSET = np.stack(
+    [_kernels.DIR_DROW[_kernels.FACET_CARDINAL], _kernels.DIR_DCOL[_kernels.FACET_CARDINAL]], 1
+)
+FACET_DIAGONAL_OFFSET = np.stack(
+    [_kernels.DIR_DROW[_kernels.FACET_DIAGONAL], _kernels.DIR_DCOL[_kernels.FACET_DIAGONAL]], 1
+)
+# flow direction of facet k is FACET_BASE[k] + FACET_SIGN[k] * r (radians from +x, CCW)
+FACET_BASE = np.array([0.0, 0.5, 0.5, 1.0, 1.0, 1.5, 1.5, 2.0]) * np.pi
+FACET_SIGN = np.array([1.0, -1.0, 1.0, -1.0, 1.0, -1.0, 1.0, -1.0])
+
+
+@dataclass(frozen=True, eq=False)
+class FlowRouting:
+    """D-infinity routing of one surface on one grid.
+
+    Attributes
+    ----------
+    grid : RasterGrid
+        The grid routed on.
+    receivers : int64 array, shape (N, w)
+        Flat indices of each node's receivers, ``-1`` where there is none (``w = 2`` unless
+        exact facet ties need more).
+    proportions : float64 array, shape (N, w)
+        Fraction of the node's flow sent to each receiver; rows sum to 1 for routed nodes.
+    slope : float64 array, shape (N,)
+        Slope of the steepest facet [m/m]; 0 on outlets.
+    angle : float64 array, shape (N,)
+        Facet angle ``r`` in ``[0, pi/4]`` [rad] of the steepest facet (first of tied ones).
+    facet : int8 array, shape (N,)
+        Index 0..7 of the steepest facet, ``-1`` on outlets.
+    order : int64 array, shape (N,)
+        Topological order: every donor comes before all its receivers.
+    surface : float64 array, shape (ny, nx)
+        Surface actually routed on (the input, or its pit-filled copy) [m].
+    n_pits : int
+        Interior nodes of the input with no downslope facet (pits and flats) that were resolved.
+    n_raised : int
+        Nodes the pit fill raised (0 when there were no pits).
+    """
+
+    grid: RasterGrid
+    receivers: NDArray[np.int64]
+    proportions: NDArray[np.float64]
+    slope: NDArray[np.float64]
+    angle: NDArray[np.float64]
+    facet: NDArray[np.int8]
+    order: NDArray[np.int64]
+    surface: NDArray[np.float64]
+    n_pits: int
+    n_raised: int
+
+    @cached_property
+    def direction(self) -> NDArray[np.float64]:
+        """Flow direction of each routed node [rad, counter-clockwise from +x]; NaN on outlets."""
+        out = np.full(self.grid.size, np.nan)
+        routed = self.facet >= 0
+        k = self.facet[routed]
+        out[routed] = FACET_BASE[k] + FACET_SIGN[k] * self.angle[routed]
+        return np.mod(out, 2 * np.pi)
+
+
+def _as_elevation(elevation: ArrayLike) -> NDArray[np.float64]:
+    arr = np.asarray(elevation)
+    if arr.dtype.kind not in "iuf":
+        raise ValueError(f"elevation must be a real numeric array, got dtype {arr.dtype}")
+    if arr.ndim != 2:
+        raise ValueError(f"elevation must be a 2-D array, got {arr.ndim} dimension(s)")
+    if min(arr.shape) < 3:
+        raise ValueError(f"elevation must be at least 3 x 3 nodes, got shape {arr.shape}")
+    arr = np.ascontiguousarray(arr, dtype=np.float64)
+    if not np.isfinite(arr).all():
+        raise ValueError("elevation contains NaN or infinite values")
+    return arr
+
+
+def _facets(z: NDArray[np.float64], grid: RasterGrid, width: int, split_ties: bool = True):
+    n = grid.size
+    receivers = np.full((n, width), -1, dtype=np.int64)
+    proportions = np.zeros((n, width))
+    slope = np.zeros(n)
+    angle = np.zeros(n)
+    facet = np.full(n, -1, dtype=np.int8)
+    pits, need = _kernels.dinf_facets(
+        z.ravel(),
+        grid.ny,
+        grid.nx,
+        grid.dx,
+        split_ties,
+        width,
+        receivers,
+        proportions,
+        slope,
+        angle,
+        facet,
+    )
+    return receivers, proportions, slope, angle, facet, int(pits), int(need)
+
+
+def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
+    """Route flow over ``elevation`` by D-infinity; see the module docstring for conventions.
+
+    Parameters
+    ----------
+    elevation : array_like, shape (ny, nx)
+        Surface elevation [m], indexed ``[row, col]``.
+    grid : RasterGrid
+        Grid of the same shape.
+
+    Returns
+    -------
+    FlowRouting
+
+    Raises
+    ------
+    ValueError
+        If ``elevation`` is not a finite real 2-D array of the grid's shape.
+    """
+    if not isinstance(grid, RasterGrid):
+        raise ValueError(f"grid must be a landvar.grid.RasterGrid, got {type(grid).__name__}")
+    z = _as_elevation(elevation)
+    if z.shape != grid.shape:
+        raise ValueError(f"elevation has shape {z.shape}, grid has shape {grid.shape}")
+    receivers, proportions, slope, angle, facet, n_pits, need = _facets(z, grid, 2)
+    surface, n_raised = z, 0
+    if n_pits:
+        filled, n_raised = _kernels.priority_flood_epsilon(z.ravel(), grid.ny, grid.nx)
+        surface = filled.reshape(grid.shape)
+        # Filled flats are full of exact ties that mean nothing physically: take the first
+        # steepest facet there (the fill's own tie-breaking is not symmetric anyway).
+        receivers, proportions, slope, angle, facet, left, need = _facets(surface, grid, 2, False)
+        if left:  # cannot happen: every filled node has a strictly lower 8-neighbour
+            raise RuntimeError(f"{left} pits remain after Priority-Flood; please report this")
+    if need > 2:
+        receivers, proportions, slope, angle, facet, _, _ = _facets(surface, grid, need)
+    order = _kernels.topological_order(receivers)
+    if order.size != grid.size:  # cannot happen: receivers are strictly lower
+        raise RuntimeError("the receiver graph has a cycle; please report this")
+    return FlowRouting(
+        grid=grid,
+        receivers=receivers,
+        proportions=proportions,
+        slope=slope,
+        angle=angle,
+        facet=facet,
+        order=order,
+        surface=surface,
+        n_pits=n_pits,
+        n_raised=int(n_raised),
+    )
+
+
+def accumulate(routing: FlowRouting, source: ArrayLike) -> NDArray[np.float64]:
+    """Accumulate ``source`` down the network: ``A_i = source_i + sum_j P_ji A_j``.
+
+    Parameters
+    ----------
+    routing : FlowRouting
+        Result of :func:`route_dinf`.
+    source : array_like, shape (ny, nx) or (N,)
+        Local contribution of each node (e.g. cell area [m^2]).
+
+    Returns
+    -------
+    numpy.ndarray
+        Accumulated values, same shape as ``source``.
+    """
+    src = np.asarray(source)
+    if src.dtype.kind not in "iuf":
+        raise ValueError(f"source must be a real numeric array, got dtype {src.dtype}")
+    if src.size != routing.grid.size or src.ndim not in (1, 2):
+        raise ValueError(f"source has shape {src.shape}, grid has shape {routing.grid.shape}")
+    if src.ndim == 2 and src.shape != routing.grid.shape:
+        raise ValueError(f"source has shape {src.shape}, grid has shape {routing.grid.shape}")
+    flat = np.ascontiguousarray(src, dtype=np.float64).ravel()
+    out = _kernels.accumulate_kernel(routing.order, routing.receivers, routing.proportions, flat)
+    return out.reshape(src.shape)
+
+
+def _grid_for(elevation: ArrayLike, dx: float) -> tuple[NDArray[np.float64], RasterGrid]:
+    if isinstance(dx, bool) or not isinstance(dx, numbers.Real):
+        raise ValueError(f"dx must be a positive number of metres, got {dx!r}")
+    z = _as_elevation(elevation)
+    return z, RasterGrid.like(z, dx)
+
+
+def contributing_area(elevation: ArrayLike, dx: float) -> NDArray[np.float64]:
+    """D-infinity contributing area ``A`` [m^2] of every node, own cell included.
+
+    Edge nodes are outlets with no cell area of their own; their value is the area flowing in.
+
+    Parameters
+    ----------
+    elevation : array_like, shape (ny, nx)
+        Surface elevation [m].
+    dx : float
+        Node spacing [m].
+    """
+    z, grid = _grid_for(elevation, dx)
+    return accumulate(route_dinf(z, grid), grid.cell_area)
+
+
+def specific_catchment_area(elevation: ArrayLike, dx: float) -> NDArray[np.float64]:
+    """D-infinity specific catchment area ``a = A / dx`` [m] (contour width ``dx``, TauDEM)."""
+    z, grid = _grid_for(elevation, dx)
+    return accumulate(route_dinf(z, grid), grid.cell_area) / grid.dx
