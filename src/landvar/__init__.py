@@ -1,4 +1,5 @@
-"""landvar: reproducible pipeline for *Variational Analysis of Landscape Elevation and Drainage Networks*.
+"""landvar: reproducible pipeline for the paper *Variational Analysis of Landscape Elevation
+and Drainage Networks*.
 
 Subpackages (imported lazily so that ``import landvar`` stays cheap and compiles nothing):
 

@@ -35,39 +35,50 @@ FACET_CARDINAL = np.array([0, 2, 2, 4, 4, 6, 6, 0], dtype=np.int64)
 FACET_DIAGONAL = np.array([1, 1, 3, 3, 5, 5, 7, 7], dtype=np.int64)
 
 
-@njit(cache=True, inline="always")
-def _facet_sq(e0: float, e1: float, e2: float) -> tuple[float, int]:
-    """Squared facet slope times dx^2 and clipping case of the facet (e0, e1, e2).
+SQRT_HALF = np.sqrt(0.5)
 
-    With drops d1 = e0 - e1 and d2 = e1 - e2: case 0 is r < 0 clipped to 0 (cardinal only,
-    slope d1), case 1 is 0 <= r <= pi/4 (slope hypot(d1, d2)), case 2 is r > pi/4 clipped to
-    pi/4 (diagonal only, slope (e0 - e2)/sqrt(2)). The diagonal drop is computed as e0 - e2,
-    not d1 + d2, whose rounding can hide a one-ulp drop (e.g. on pit-filled flats). A
-    non-positive slope returns -1.
+
+@njit(cache=True, inline="always")
+def _facet_sq(e0: float, e1: float, e2: float) -> float:
+    """Squared facet slope times dx^2 of the facet (e0, e1, e2); -1 if it does not descend.
+
+    With drops d1 = e0 - e1 and d2 = e1 - e2 the facet angle r = atan2(d2, d1) lies in
+    [0, pi/4] iff 0 <= d2 <= d1, and then the slope is hypot(d1, d2). Otherwise r is clipped
+    and the slope is that of the facet edge nearest to the gradient: d1 (r < 0) or
+    (e0 - e2)/sqrt(2) (r > pi/4); the larger of the two is always the right one where it is
+    positive, which lets the selection compile to conditional moves instead of branches.
+    The diagonal drop is computed as e0 - e2, not d1 + d2, whose rounding can hide a one-ulp
+    drop (e.g. on pit-filled flats).
     """
     d1 = e0 - e1
     d2 = e1 - e2
+    t = (e0 - e2) * SQRT_HALF
+    m = d1 if d1 > t else t
+    q_edge = m * m if m > 0.0 else -1.0
+    inside = d2 >= 0.0 and d2 <= d1 and d1 > 0.0
+    return d1 * d1 + d2 * d2 if inside else q_edge
+
+
+@njit(cache=True, inline="always")
+def _facet_angle(e0: float, e1: float, e2: float) -> float:
+    """Facet angle r in [0, pi/4] of a descending facet (clipped as in _facet_sq)."""
+    d1 = e0 - e1
+    d2 = e1 - e2
     if d2 < 0.0:
-        if d1 > 0.0:
-            return d1 * d1, 0
-        return -1.0, 0
+        return 0.0
     if d2 > d1:
-        t = e0 - e2
-        if t > 0.0:
-            return 0.5 * t * t, 2
-        return -1.0, 2
-    if d1 > 0.0:
-        return d1 * d1 + d2 * d2, 1
-    return -1.0, 1
+        return QUARTER_PI
+    return min(np.arctan2(d2, d1), QUARTER_PI)  # min: guard against rounding above pi/4
 
 
 @njit(cache=True, parallel=True)
 def dinf_facets(z, ny, nx, dx, split_ties, width, receivers, proportions, slope, angle, facet):
-    """Steepest D-infinity facet of every interior node, written into the output arrays.
+    """Steepest D-infinity facet of every node, written into the output arrays.
 
     With ``split_ties``, exact ties between facets (symmetric surfaces) split the flow equally
     between the tied facets, so the result commutes with the symmetries of the square; without,
-    the first steepest facet wins (at most two receivers).
+    the first steepest facet wins (at most two receivers). Edge nodes and nodes without a
+    descending facet get no receivers, slope 0, angle 0 and facet -1.
 
     Parameters
     ----------
@@ -76,17 +87,16 @@ def dinf_facets(z, ny, nx, dx, split_ties, width, receivers, proportions, slope,
     width : int
         Number of receiver columns in ``receivers``/``proportions``.
     receivers, proportions : int64[N, width], float64[N, width]
-        Receiver indices and flow fractions; must arrive filled with -1 and 0 (edge nodes and
-        pits are not written).
+        Receiver indices (-1 padding) and flow fractions (outputs).
     slope, angle : float64[N]
-        Steepest facet slope [1] and its facet angle r [rad]; must arrive filled with 0.
+        Steepest facet slope [1] and its facet angle r [rad] (outputs).
     facet : int8[N]
-        Index of the steepest facet (first of tied ones); must arrive filled with -1.
+        Index of the steepest facet (first of tied ones) (output).
 
     Returns
     -------
     (int, int)
-        Number of interior nodes without any downslope facet (pits and flats), and the largest
+        Number of interior nodes without any descending facet (pits and flats), and the largest
         number of receivers any node needs (if larger than ``width`` the call must be repeated
         with a wider output).
     """
@@ -95,60 +105,85 @@ def dinf_facets(z, ny, nx, dx, split_ties, width, receivers, proportions, slope,
         off[d] = DIR_DROW[d] * nx + DIR_DCOL[d]
     pits_row = np.zeros(ny, dtype=np.int64)
     need_row = np.zeros(ny, dtype=np.int64)
-    for row in prange(1, ny - 1):
-        tied = np.empty(8, dtype=np.int64)
+    for row in prange(ny):
+        nb = np.empty(8, dtype=np.float64)
+        q = np.empty(8, dtype=np.float64)
         weight = np.empty(8, dtype=np.float64)
-        for col in range(1, nx - 1):
+        for col in range(nx):
             i = row * nx + col
+            for w in range(width):
+                receivers[i, w] = -1
+                proportions[i, w] = 0.0
+            slope[i] = 0.0
+            angle[i] = 0.0
+            facet[i] = -1
+            if row == 0 or row == ny - 1 or col == 0 or col == nx - 1:
+                continue
             e0 = z[i]
-            best = 0.0
-            ntie = 0
+            for d in range(8):
+                nb[d] = z[i + off[d]]
+            # facet k: cardinal (k + 1) & 6 -> 0 2 2 4 4 6 6 0, diagonal k | 1 -> 1 1 3 3 5 5 7 7
             for k in range(8):
-                e1 = z[i + off[FACET_CARDINAL[k]]]
-                e2 = z[i + off[FACET_DIAGONAL[k]]]
-                sq, _ = _facet_sq(e0, e1, e2)
-                if sq > best:
-                    best = sq
-                    tied[0] = k
-                    ntie = 1
-                elif split_ties and sq == best and ntie > 0:
-                    tied[ntie] = k
-                    ntie += 1
-            if ntie == 0:
+                q[k] = _facet_sq(e0, nb[(k + 1) & 6], nb[k | 1])
+            best = q[0]
+            kb = 0
+            for k in range(1, 8):
+                v = q[k]
+                kb = k if v > best else kb
+                best = v if v > best else best
+            if best <= 0.0:
                 pits_row[row] += 1
                 continue
-            for d in range(8):
-                weight[d] = 0.0
-            share = 1.0 / ntie
-            for t in range(ntie):
-                k = tied[t]
-                e1 = z[i + off[FACET_CARDINAL[k]]]
-                e2 = z[i + off[FACET_DIAGONAL[k]]]
-                d1 = e0 - e1
-                d2 = e1 - e2
-                _, case = _facet_sq(e0, e1, e2)
-                if case == 0:
-                    r = 0.0
-                elif case == 2:
-                    r = QUARTER_PI
-                else:
-                    r = np.arctan2(d2, d1)
-                    if r > QUARTER_PI:  # guard against rounding just above pi/4
-                        r = QUARTER_PI
-                frac = r / QUARTER_PI
-                weight[FACET_CARDINAL[k]] += share * (1.0 - frac)
-                weight[FACET_DIAGONAL[k]] += share * frac
-                if t == 0:
-                    facet[i] = k
-                    angle[i] = r
+            ntie = 0
+            if split_ties:
+                for k in range(8):
+                    if q[k] == best:
+                        ntie += 1
             slope[i] = np.sqrt(best) / dx
-            count = 0
-            for d in range(8):
-                if weight[d] > 0.0:
-                    if count < width:
-                        receivers[i, count] = i + off[d]
-                        proportions[i, count] = weight[d]
-                    count += 1
+            facet[i] = kb
+            c = (kb + 1) & 6
+            g = kb | 1
+            r = _facet_angle(e0, nb[c], nb[g])
+            angle[i] = r
+            if ntie <= 1:
+                # Common case: one facet, at most two receivers, written in increasing direction.
+                frac = r / QUARTER_PI
+                if frac == 0.0:
+                    receivers[i, 0] = i + off[c]
+                    proportions[i, 0] = 1.0
+                    count = 1
+                elif frac == 1.0:
+                    receivers[i, 0] = i + off[g]
+                    proportions[i, 0] = 1.0
+                    count = 1
+                else:
+                    lo, plo, hi, phi = c, 1.0 - frac, g, frac
+                    if g < c:
+                        lo, plo, hi, phi = g, frac, c, 1.0 - frac
+                    count = 2
+                    if width >= 2:
+                        receivers[i, 0] = i + off[lo]
+                        proportions[i, 0] = plo
+                        receivers[i, 1] = i + off[hi]
+                        proportions[i, 1] = phi
+            else:
+                for d in range(8):
+                    weight[d] = 0.0
+                share = 1.0 / ntie
+                for k in range(8):
+                    if q[k] == best:
+                        c = (k + 1) & 6
+                        g = k | 1
+                        frac = _facet_angle(e0, nb[c], nb[g]) / QUARTER_PI
+                        weight[c] += share * (1.0 - frac)
+                        weight[g] += share * frac
+                count = 0
+                for d in range(8):
+                    if weight[d] > 0.0:
+                        if count < width:
+                            receivers[i, count] = i + off[d]
+                            proportions[i, count] = weight[d]
+                        count += 1
             if count > need_row[row]:
                 need_row[row] = count
     return pits_row.sum(), need_row.max()
@@ -258,8 +293,8 @@ def priority_flood_epsilon(z, ny, nx):
 
     Returns a copy of ``z`` in which every interior node has a strictly lower 8-neighbour on a
     path to an edge: depressions are raised to their spill level and given the smallest
-    possible gradient (``nextafter`` steps) towards the spill point. Also returns the number of
-    raised nodes.
+    possible gradient (``nextafter`` steps, at least 1e-150) towards the spill point. Also
+    returns the number of raised nodes.
     """
     n = ny * nx
     out = z.copy()
@@ -281,7 +316,9 @@ def priority_flood_epsilon(z, ny, nx):
         c, size = _heap_pop(hz, hs, hi, size)
         rc = c // nx
         cc = c - rc * nx
-        floor = np.nextafter(out[c], np.inf)
+        # One ulp up, but never less than 1e-150 so that squared facet drops (~1e-300) stay
+        # normal numbers even where the fill runs at elevations ~0 (h = 0 edges).
+        floor = max(np.nextafter(out[c], np.inf), out[c] + 1e-150)
         for d in range(8):
             r = rc + DIR_DROW[d]
             q = cc + DIR_DCOL[d]

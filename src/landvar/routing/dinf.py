@@ -14,13 +14,14 @@ Conventions (science notes §1, §3):
   with pits, where the first steepest facet wins).
 - Edge nodes are outlets: they receive but do not route, and have no cell area.
 - **Pits and flats.** An interior node with no downslope facet would trap flow. When there is
-  any, routing is computed on a *copy* of the surface filled by Priority-Flood + epsilon from the
-  edges (Barnes et al. 2014): every depression is raised to its spill level and given the
-  smallest representable gradient (one ``nextafter`` step per node) towards its spill point, so
-  all flow reaches an outlet. The input elevation is never modified; :attr:`FlowRouting.surface`
-  is the surface actually routed on, :attr:`FlowRouting.n_pits` counts the interior nodes that
-  had no downslope facet and :attr:`FlowRouting.n_raised` the nodes the fill raised. Slopes,
-  angles and proportions are those of the routed surface (the facet slope is ~0 on filled nodes).
+  any, routing is computed on a *copy* of the surface filled by Priority-Flood + epsilon from
+  the edges (Barnes et al. 2014): every depression is raised to its spill level and given the
+  smallest representable gradient (one ``nextafter`` step per node, at least 1e-150 m) towards
+  its spill point, so all flow reaches an outlet. The input elevation is never modified.
+  :attr:`FlowRouting.surface` is the surface actually routed on, :attr:`FlowRouting.n_pits`
+  counts the interior nodes that had no downslope facet and :attr:`FlowRouting.n_raised` the
+  nodes the fill raised. Slopes, angles and proportions are those of the routed surface (the
+  facet slope is ~0 on filled nodes).
 """
 
 from __future__ import annotations
@@ -113,11 +114,12 @@ def _as_elevation(elevation: ArrayLike) -> NDArray[np.float64]:
 
 def _facets(z: NDArray[np.float64], grid: RasterGrid, width: int, split_ties: bool = True):
     n = grid.size
-    receivers = np.full((n, width), -1, dtype=np.int64)
-    proportions = np.zeros((n, width))
-    slope = np.zeros(n)
-    angle = np.zeros(n)
-    facet = np.full(n, -1, dtype=np.int8)
+    # Uninitialised on purpose: the kernel writes every entry (one pass over memory, not two).
+    receivers = np.empty((n, width), dtype=np.int64)
+    proportions = np.empty((n, width))
+    slope = np.empty(n)
+    angle = np.empty(n)
+    facet = np.empty(n, dtype=np.int8)
     pits, need = _kernels.dinf_facets(
         z.ravel(),
         grid.ny,

@@ -1,0 +1,122 @@
+"""landvar.io: round trip, metadata, provenance, determinism, atomic writes, clear read errors."""
+
+from __future__ import annotations
+
+import hashlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from landvar import io
+from landvar.grid import RasterGrid
+
+
+def _dataset() -> xr.Dataset:
+    grid = RasterGrid(4, 5, 2.0)
+    z = np.arange(20.0).reshape(4, 5)
+    ds = xr.Dataset(
+        {"elevation": (("y", "x"), z), "specific_catchment_area": (("y", "x"), z / 2)},
+        coords={"x": grid.x, "y": grid.y},
+    )
+    return io.attach_parameters(ds, {"m": 0.5, "nx": 5, "flag": True, "name": "square"}, "abc123")
+
+
+def test_round_trip_keeps_data_metadata_and_parameters(tmp_path: Path) -> None:
+    path = io.write_dataset(_dataset(), tmp_path / "sub" / "out.nc", kind="lem")
+    ds = io.read_dataset(path, kind="lem")
+    np.testing.assert_array_equal(ds["elevation"].values, np.arange(20.0).reshape(4, 5))
+    assert ds["elevation"].attrs == {"units": "m", "long_name": "surface elevation h"}
+    for name in ds.variables:
+        assert {"units", "long_name"} <= set(ds[name].attrs), name
+    assert ds.attrs["Conventions"] == "CF-1.10"
+    assert ds.attrs["landvar_kind"] == "lem"
+    assert ds.attrs["landvar_schema_version"] == io.SCHEMA_VERSION
+    assert ds.attrs["landvar_version"]
+    assert ds.attrs["landvar_git_commit"]
+    assert ds.attrs["config_sha256"] == "abc123"
+    params = io.read_parameters(ds)
+    assert params == {"m": 0.5, "nx": 5, "flag": 1, "name": "square"}
+    assert ds.attrs["params_sha256"] == io.params_hash(
+        {"m": 0.5, "nx": 5, "flag": True, "name": "square"}
+    )
+
+
+def test_same_inputs_give_identical_files(tmp_path: Path) -> None:
+    a = io.write_dataset(_dataset(), tmp_path / "a.nc", kind="lem")
+    b = io.write_dataset(_dataset(), tmp_path / "b.nc", kind="lem")
+    digest = [hashlib.sha256(p.read_bytes()).hexdigest() for p in (a, b)]
+    assert digest[0] == digest[1]
+
+
+def test_params_hash_is_canonical_and_sensitive() -> None:
+    assert io.params_hash({"a": 1, "b": 2.0}) == io.params_hash({"b": 2.0, "a": 1})
+    assert io.params_hash({"a": 1.0}) != io.params_hash({"a": 1.0000000000000002})
+    with pytest.raises(ValueError, match="'a'"):
+        io.params_hash({"a": float("nan")})
+
+
+def test_unregistered_variable_without_units_is_refused(tmp_path: Path) -> None:
+    ds = _dataset().assign(mystery=(("y", "x"), np.zeros((4, 5))))
+    with pytest.raises(ValueError, match="mystery"):
+        io.write_dataset(ds, tmp_path / "x.nc", kind="lem")
+    assert list(tmp_path.iterdir()) == []
+    ds["mystery"].attrs.update(units="1", long_name="a documented mystery")
+    io.write_dataset(ds, tmp_path / "x.nc", kind="lem")
+
+
+def test_registry_rejects_conflicting_definitions() -> None:
+    io.register("elevation", ("y", "x"), "m", "surface elevation h")  # same: fine
+    with pytest.raises(ValueError, match="already registered"):
+        io.register("elevation", ("y", "x"), "km", "surface elevation h")
+
+
+def test_failed_write_leaves_no_file_and_keeps_the_old_one(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    target = tmp_path / "out.nc"
+    io.write_dataset(_dataset(), target, kind="lem")
+    before = target.read_bytes()
+
+    def explode(self, path, *args, **kwargs):
+        Path(path).write_bytes(b"CDF half a file")  # a partial write, then the failure
+        raise OSError("disk full")
+
+    monkeypatch.setattr(xr.Dataset, "to_netcdf", explode)
+    with pytest.raises(OSError, match="disk full"):
+        io.write_dataset(_dataset(), target, kind="lem")
+    assert target.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.nc"]
+
+
+def test_read_errors_are_clear(tmp_path: Path) -> None:
+    with pytest.raises(io.LandvarFileError, match="no such file"):
+        io.read_dataset(tmp_path / "missing.nc")
+
+    good = io.write_dataset(_dataset(), tmp_path / "good.nc", kind="lem")
+    truncated = tmp_path / "truncated.nc"
+    truncated.write_bytes(good.read_bytes()[: good.stat().st_size // 2])
+    with pytest.raises(io.LandvarFileError, match="truncated or corrupt"):
+        io.read_dataset(truncated)
+
+    foreign = tmp_path / "foreign.nc"
+    xr.Dataset({"v": ("t", [1.0, 2.0])}).to_netcdf(foreign)
+    with pytest.raises(io.LandvarFileError, match="not a landvar output"):
+        io.read_dataset(foreign)
+
+    old = tmp_path / "old.nc"
+    ds = io.annotate(_dataset(), "lem")
+    ds.attrs["landvar_schema_version"] = io.SCHEMA_VERSION + 1
+    ds.to_netcdf(old)
+    with pytest.raises(io.LandvarFileError, match="schema version"):
+        io.read_dataset(old)
+
+    with pytest.raises(io.LandvarFileError, match="expected 'ocn'"):
+        io.read_dataset(good, kind="ocn")
+    assert isinstance(io.LandvarFileError("x"), ValueError)
+
+
+def test_write_needs_a_kind(tmp_path: Path) -> None:
+    with pytest.raises(ValueError, match="kind"):
+        io.write_dataset(_dataset(), tmp_path / "x.nc")
