@@ -1,0 +1,223 @@
+"""The dual (network) test: is a steady state's drainage network a local optimum of Σ a^(1−m)?
+
+The paper's dual functional ``J[a] = ∫ a^(1−m)`` (eq. OCN_D0) has, by its second variation,
+minima for m < 1 and maxima for m > 1 (§4.3, §5). On a lattice the natural perturbation of a
+single-receiver network is the OCN move: reroute one node's link to another of its 8 neighbours,
+rejecting moves that close a loop or cross an existing diagonal link. This module applies such
+moves one at a time to the *unchanged* network (each trial is reverted), recomputes the areas
+along the two affected paths, and reports the fraction of moves that increase ``Σ a^(1−m)``:
+≈ 1 at a local minimum, ≈ 0 at a local maximum.
+
+Area convention: ``source`` is each node's own contribution (default: 1 on routed nodes, 0 on
+outlets, i.e. the LEM's cell areas in units of dx²; pass ones everywhere for the authors' OCN,
+which also counts outlet nodes). ``include_outlets`` adds the outlets' terms to the sum (OCN);
+by default only routed (interior) nodes carry area, as in ``Σ cell_area a^(1−m)``. Because the
+exponent acts on a ratio, the unit of area does not change any sign.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from landvar.variational import _kernels
+from landvar.variational.lattice import as_field, check_real, spacing
+
+
+def _as_receivers(receivers: ArrayLike, shape: tuple[int, int]) -> NDArray[np.int64]:
+    rec = np.asarray(receivers)
+    if rec.dtype.kind not in "iu":
+        raise ValueError(f"receivers must be an integer array, got dtype {rec.dtype}")
+    ny, nx = shape
+    rec = np.ascontiguousarray(rec, dtype=np.int64).ravel()
+    if rec.size != ny * nx:
+        raise ValueError(f"receivers has {rec.size} entries, shape {shape} needs {ny * nx}")
+    if np.any((rec < -1) | (rec >= rec.size)):
+        raise ValueError("receivers must be flat node indices or -1")
+    i = np.nonzero(rec >= 0)[0]
+    dr = rec[i] // nx - i // nx
+    dc = rec[i] % nx - i % nx
+    if np.any((np.abs(dr) > 1) | (np.abs(dc) > 1) | ((dr == 0) & (dc == 0))):
+        raise ValueError("receivers must be one of the 8 neighbours of each routed node")
+    order = _kernels.topological_order(rec)
+    if order.size != rec.size:
+        raise ValueError("receivers contain a cycle")
+    return rec
+
+
+def d8_receivers(elevation: ArrayLike, dx: float) -> NDArray[np.int64]:
+    """Steepest-descent (D8) receiver of every interior node [flat index]; -1 on the edges.
+
+    Slope to a neighbour is drop / distance (dx or √2 dx); the first of exactly tied
+    directions (E, NE, N, NW, W, SW, S, SE) wins. Raises ValueError at an interior pit.
+    """
+    h = as_field(elevation, "elevation")
+    if h.ndim != 2:
+        raise ValueError("elevation must be a 2-D array")
+    dx = spacing(dx)
+    ny, nx = h.shape
+    core = h[1:-1, 1:-1]
+    best = np.zeros(core.shape)
+    recv = np.full(core.shape, -1, dtype=np.int64)
+    rows, cols = np.meshgrid(np.arange(1, ny - 1), np.arange(1, nx - 1), indexing="ij")
+    for d in range(8):
+        dr, dc = int(_kernels.DROW[d]), int(_kernels.DCOL[d])
+        nb = h[1 + dr : ny - 1 + dr, 1 + dc : nx - 1 + dc]
+        slope = (core - nb) / (dx * (np.sqrt(2.0) if dr and dc else 1.0))
+        better = slope > best
+        best = np.where(better, slope, best)
+        recv = np.where(better, (rows + dr) * nx + cols + dc, recv)
+    if np.any(recv < 0):
+        raise ValueError(f"elevation has {int(np.sum(recv < 0))} interior pit(s) or flat(s)")
+    out = np.full((ny, nx), -1, dtype=np.int64)
+    out[1:-1, 1:-1] = recv
+    return out.ravel()
+
+
+def network_areas(receivers: ArrayLike, shape: tuple[int, int], source: ArrayLike | None = None):
+    """Accumulated area of a single-receiver network (units of ``source``; default node counts
+    with 0 on outlets)."""
+    rec = _as_receivers(receivers, shape)
+    src = _default_source(rec) if source is None else _as_source(source, rec)
+    return _kernels.accumulate_single(_kernels.topological_order(rec), rec, src)
+
+
+def _default_source(rec: NDArray[np.int64]) -> NDArray[np.float64]:
+    return (rec >= 0).astype(np.float64)
+
+
+def _as_source(source: ArrayLike, rec: NDArray[np.int64]) -> NDArray[np.float64]:
+    src = np.ascontiguousarray(source, dtype=np.float64).ravel()
+    if src.size != rec.size or not np.all(np.isfinite(src)) or np.any(src < 0):
+        raise ValueError("source must be a finite non-negative array with one value per node")
+    return src
+
+
+def dual_test(
+    receivers: ArrayLike,
+    shape: tuple[int, int],
+    m: float,
+    n_trials: int = 2000,
+    seed: int = 0,
+    source: ArrayLike | None = None,
+    include_outlets: bool = False,
+    exhaustive: bool = False,
+) -> dict[str, object]:
+    """Fraction of single-link reroutes that increase ``E = Σ A^(1−m)``.
+
+    Parameters
+    ----------
+    receivers : array_like of int, shape (ny*nx,) or (ny, nx)
+        Single-receiver network (flat indices, -1 on outlets).
+    shape : (ny, nx)
+        Lattice shape.
+    m : float
+        Erosion exponent (> 0); the exponent of the sum is γ = 1 − m.
+    n_trials : int
+        Number of *valid* reroutes to sample (loop-closing and crossing moves are rejected
+        and not counted).
+    seed : int
+        Seed of the proposals (node uniform among routed nodes, direction uniform of 8).
+    source, include_outlets : see the module docstring.
+    exhaustive : bool
+        Try every (node, direction) pair instead of sampling.
+
+    Returns
+    -------
+    dict
+        ``energy`` E, ``n_valid``, ``n_loop``, ``n_cross`` (rejected moves), ``frac_increase``,
+        ``frac_decrease``, ``frac_zero`` (neutral moves, e.g. between two outlets when outlets
+        are not in the sum), ``frac_increase_nonneutral`` (increases among the moves that change
+        E), ``median_rel_change`` (median ΔE/E), ``deltas``
+        (ΔE of each valid trial, in trial order), ``trial_nodes`` and ``trial_receivers`` (the
+        node and its new receiver of each valid trial), ``n_crossings_initial`` (2x2 blocks whose
+        two diagonals are links in the given network).
+    """
+    shape = (int(shape[0]), int(shape[1]))
+    rec = _as_receivers(receivers, shape)
+    m = check_real(m, "m", positive=True)
+    if not isinstance(n_trials, int) or n_trials < 1:
+        raise ValueError(f"n_trials must be a positive integer, got {n_trials!r}")
+    if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
+        raise ValueError(f"seed must be an integer, got {seed!r}")
+    gamma = 1.0 - m
+    src = _default_source(rec) if source is None else _as_source(source, rec)
+    area = _kernels.accumulate_single(_kernels.topological_order(rec), rec, src)
+    in_sum = np.ones(rec.size, dtype=bool) if include_outlets else rec >= 0
+    routed = np.nonzero(rec >= 0)[0]
+    if routed.size == 0:
+        raise ValueError("the network has no routed nodes")
+    ny, nx = shape
+    if exhaustive:
+        nodes = np.repeat(routed, 8)
+        dirs = np.tile(np.arange(8, dtype=np.int64), routed.size)
+        status, delta = _kernels.reroute_deltas(
+            rec, area, in_sum, gamma, nodes, dirs, ny, nx, nodes.size
+        )
+    else:
+        rng = np.random.default_rng(int(seed))
+        parts = []
+        valid = 0
+        while valid < n_trials:
+            batch = 4 * (n_trials - valid) + 64
+            nb = routed[rng.integers(0, routed.size, batch)]
+            db = rng.integers(0, 8, batch).astype(np.int64)
+            st, de = _kernels.reroute_deltas(
+                rec, area, in_sum, gamma, nb, db, ny, nx, n_trials - valid
+            )
+            reached = st >= 0
+            parts.append((nb[reached], db[reached], st[reached], de[reached]))
+            valid += int(np.sum(st == _kernels.VALID))
+        nodes, dirs, status, delta = (np.concatenate(x) for x in zip(*parts, strict=True))
+    ok = status == _kernels.VALID
+    d = delta[ok]
+    energy = float(np.sum(_terms(area[in_sum], gamma)))
+    n_valid = int(ok.sum())
+    return {
+        "energy": energy,
+        "n_valid": n_valid,
+        "n_loop": int(np.sum(status == _kernels.LOOP)),
+        "n_cross": int(np.sum(status == _kernels.CROSS)),
+        "frac_increase": float(np.sum(d > 0) / n_valid) if n_valid else float("nan"),
+        "frac_decrease": float(np.sum(d < 0) / n_valid) if n_valid else float("nan"),
+        "frac_zero": float(np.sum(d == 0) / n_valid) if n_valid else float("nan"),
+        "frac_increase_nonneutral": _fraction(int(np.sum(d > 0)), int(np.sum(d != 0))),
+        "median_rel_change": float(np.median(d) / energy) if n_valid else float("nan"),
+        "deltas": d,
+        "trial_nodes": nodes[ok],
+        "trial_receivers": _neighbour(nodes[ok], dirs[ok], nx),
+        "n_crossings_initial": int(_kernels.count_crossings(rec, ny, nx)),
+    }
+
+
+def _neighbour(nodes: NDArray[np.int64], dirs: NDArray[np.int64], nx: int) -> NDArray[np.int64]:
+    return nodes + _kernels.DROW[dirs] * nx + _kernels.DCOL[dirs]
+
+
+def _fraction(num: int, den: int) -> float:
+    return num / den if den else float("nan")
+
+
+def _terms(area: NDArray[np.float64], gamma: float) -> NDArray[np.float64]:
+    """``A^gamma`` with the kernel's convention at A = 0 (0, 1 or inf for γ >, =, < 0)."""
+    out = np.empty_like(area)
+    pos = area > 0.0
+    out[pos] = area[pos] ** gamma
+    out[~pos] = 1.0 if gamma == 0.0 else (0.0 if gamma > 0.0 else np.inf)
+    return out
+
+
+def network_energy(
+    receivers: ArrayLike,
+    shape: tuple[int, int],
+    m: float,
+    source: ArrayLike | None = None,
+    include_outlets: bool = False,
+) -> float:
+    """``E = Σ A^(1−m)`` of a network (the quantity :func:`dual_test` perturbs)."""
+    shape = (int(shape[0]), int(shape[1]))
+    rec = _as_receivers(receivers, shape)
+    m = check_real(m, "m", positive=True)
+    area = network_areas(rec, shape, source)
+    in_sum = np.ones(rec.size, dtype=bool) if include_outlets else rec >= 0
+    return float(np.sum(_terms(area[in_sum], 1.0 - m)))
