@@ -1,0 +1,867 @@
+"""The claims registry: every checked statement of the paper, how it is measured, and a verdict.
+
+Each :class:`Claim` names the paper's section/equation, states the claim in the paper's terms,
+gives the paper's value where there is one, says how it is measured and with which tolerance,
+and holds a ``measure`` function that reads a list of diagnostics dicts (from
+:func:`landvar.variational.diagnose.diagnose_steady_state` / ``diagnose_network``, or read
+back from their netCDF files) and returns a :class:`Measurement`. No measured value is written
+here: every number in a table comes from the diagnostics passed in.
+
+Verdicts (:func:`verdict`):
+
+- ``reproduced`` — the paper's statement holds within the tolerance;
+- ``corrected`` — it fails, but the corrected statement (notes §6) holds;
+- ``contradicted`` — it fails and no corrected form holds (or none is offered);
+- ``not measured`` — the diagnostics contain no run the claim applies to.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from landvar.variational.similarity import ks_distance
+
+REPRODUCED = "reproduced"
+CORRECTED = "corrected"
+CONTRADICTED = "contradicted"
+NOT_MEASURED = "not measured"
+
+#: CI from which diffusion counts as negligible for the D = 0 theory (second variation, dual
+#: test, OCN comparison), besides D = 0 itself. On the unchannelled stripe (notes §5) the ratio
+#: of the diffusion to the erosion term, |H''| / (CI ξ^m |H'|), beyond 5 % of the width from the
+#: divide is at most 4e-4 (m = 0.5), 4e-3 (m = 1) and 2.8e-2 (m = 1.5) at CI = 1e5, but 0.3 for
+#: m = 1.5 at CI = 1e4 (closed_forms.stripe_profile).
+CI_NEGLIGIBLE_DIFFUSION = 1e5
+
+Diagnostics = Sequence[Mapping[str, object]]
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What a claim's measure found in the diagnostics."""
+
+    value: float
+    spread: float | None
+    n_runs: int
+    paper_holds: bool | None
+    corrected_holds: bool | None
+    summary: str
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper and how landvar checks it."""
+
+    id: str
+    where: str
+    statement: str
+    paper_value: str
+    method: str
+    tolerance: float
+    tolerance_text: str
+    corrected_statement: str | None
+    corrected_tolerance: float | None
+    measure: Callable[[Diagnostics, Claim], Measurement]
+
+
+@dataclass(frozen=True)
+class Row:
+    """A claim with its measurement and verdict."""
+
+    claim: Claim
+    measurement: Measurement
+
+    @property
+    def verdict(self) -> str:
+        return verdict(self.measurement.paper_holds, self.measurement.corrected_holds)
+
+
+def verdict(paper_holds: bool | None, corrected_holds: bool | None) -> str:
+    """The verdict of a measurement (see the module docstring)."""
+    if paper_holds is None:
+        return NOT_MEASURED
+    if paper_holds:
+        return REPRODUCED
+    if corrected_holds:
+        return CORRECTED
+    return CONTRADICTED
+
+
+# --------------------------------------------------------------------------- selection helpers
+
+
+def _num(d: Mapping[str, object], key: str) -> float:
+    v = d.get(key)
+    if v is None:
+        return math.nan
+    try:
+        return float(np.asarray(v).item()) if np.ndim(v) == 0 else math.nan
+    except (TypeError, ValueError):
+        return math.nan
+
+
+def _arr(d: Mapping[str, object], key: str) -> np.ndarray:
+    v = d.get(key)
+    if v is None:
+        return np.empty(0)
+    return np.atleast_1d(np.asarray(v, dtype=float))
+
+
+def _lem(diags: Diagnostics) -> list[Mapping[str, object]]:
+    return [d for d in diags if d.get("kind") == "lem"]
+
+
+def _ocn(diags: Diagnostics) -> list[Mapping[str, object]]:
+    return [d for d in diags if d.get("kind") == "ocn"]
+
+
+def _erosion(d: Mapping[str, object]) -> bool:
+    return _num(d, "K") > 0
+
+
+def _d0(d: Mapping[str, object]) -> bool:
+    return _erosion(d) and _num(d, "D") == 0.0
+
+
+def _diffusive(d: Mapping[str, object]) -> bool:
+    return _erosion(d) and _num(d, "D") > 0.0
+
+
+def _negligible_diffusion(d: Mapping[str, object]) -> bool:
+    return _d0(d) or (_erosion(d) and _num(d, "ci") >= CI_NEGLIGIBLE_DIFFUSION)
+
+
+def _finite(values: Sequence[float]) -> np.ndarray:
+    v = np.asarray(values, dtype=float)
+    return v[np.isfinite(v)]
+
+
+def _none(reason: str) -> Measurement:
+    return Measurement(math.nan, None, 0, None, None, f"no data: {reason}")
+
+
+def _g(x: float) -> str:
+    return f"{x:.3g}"
+
+
+def _e(x: float) -> str:
+    return f"{x:.1e}"
+
+
+def _m_label(m: float) -> str:
+    return f"m = {m:g}"
+
+
+# --------------------------------------------------------------------------- measures
+
+
+def _max_abs(runs, key) -> float:
+    """Largest |value| of ``key`` over the runs; NaN if no run has it (compares as False)."""
+    v = _finite([abs(_num(d, key)) for d in runs])
+    return float(v.max()) if v.size else math.nan
+
+
+def measure_identity_d0(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [d for d in _lem(diags) if _d0(d) and np.isfinite(_num(d, "residual_d0_grid"))]
+    if not runs:
+        return _none("no D = 0 steady states")
+    res = _max_abs(runs, "residual_d0_grid")
+    cont = _max_abs(runs, "residual_d0")
+    worst = res
+    return Measurement(
+        worst,
+        None,
+        len(runs),
+        worst <= claim.tolerance,
+        None,
+        f"max |rel. residual| {_e(worst)} over {len(runs)} run(s)",
+        f"continuum trapezoid form with the D∞ a and no link factor: |residual| up to "
+        f"{_g(cont)} (discretisation, not a failure of the identity)",
+    )
+
+
+def measure_ocn_energy(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [d for d in _lem(diags) if _d0(d) and np.isfinite(_num(d, "ocn_energy_ratio"))]
+    if not runs:
+        return _none("no D = 0 steady states")
+    ratio = np.array([_num(d, "ocn_energy_ratio") for d in runs])
+    dev = float(np.max(np.abs(ratio - 1.0)))
+    grid = _max_abs(runs, "residual_d0_grid")
+    return Measurement(
+        float(ratio.mean()),
+        float(ratio.std()),
+        len(runs),
+        dev <= claim.tolerance,
+        bool(grid <= claim.corrected_tolerance),
+        f"Σh / ((U/K) dx² Σ a^(1−m)) = {_g(ratio.mean())} ± {_g(ratio.std())} "
+        f"(range {_g(ratio.min())}–{_g(ratio.max())}, {len(runs)} run(s))",
+        f"with the link factor F the grid identity holds to {_e(grid)}",
+    )
+
+
+def measure_m1_invariance(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [
+        d
+        for d in _lem(diags)
+        if _d0(d) and _num(d, "m") == 1.0 and np.isfinite(_num(d, "mean_h_interior"))
+    ]
+    groups: dict[tuple[int, int], list] = {}
+    for d in runs:
+        groups.setdefault((int(_num(d, "ny")), int(_num(d, "nx"))), []).append(d)
+    groups = {k: v for k, v in groups.items() if len(v) >= 2}
+    if not groups:
+        return _none("fewer than 2 m = 1, D = 0 steady states on one grid")
+    spreads, values, grid_dev = [], [], []
+    for group in groups.values():
+        r = np.array([_num(d, "K") * _num(d, "mean_h_interior") / _num(d, "U") for d in group])
+        f = np.array([_num(d, "mean_F") for d in group])
+        spreads.append(float((r.max() - r.min()) / r.mean()))
+        values.extend(r)
+        grid_dev.append(float(np.max(np.abs(r / f - 1.0))))
+    worst = max(spreads)
+    n = sum(len(v) for v in groups.values())
+    vals = np.array(values)
+    trap = np.array(
+        [
+            _num(d, "K") * _num(d, "mean_h_trapezoid") / _num(d, "U")
+            for g in groups.values()
+            for d in g
+        ]
+    )
+    return Measurement(
+        worst,
+        float(vals.std()),
+        n,
+        worst <= claim.tolerance,
+        bool(max(grid_dev) <= claim.corrected_tolerance),
+        f"spread (max−min)/mean of K·mean(h)/U over networks: {_e(worst)}; "
+        f"K·mean(h)/U = {_g(vals.mean())} ± {_g(vals.std())} ({n} runs)",
+        f"interior-node means; trapezoid (continuum) means give {_g(trap.mean())}. "
+        f"K·mean(h)/(U·mean F) − 1 up to {_e(max(grid_dev))}",
+    )
+
+
+def measure_identity_dh(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [d for d in _lem(diags) if _diffusive(d) and np.isfinite(_num(d, "residual_grid"))]
+    if not runs:
+        return _none("no steady states with K > 0 and D > 0")
+    res = _max_abs(runs, "residual_grid")
+    cont = _max_abs(runs, "residual_dh")
+    worst = res
+    return Measurement(
+        worst,
+        None,
+        len(runs),
+        worst <= claim.tolerance,
+        None,
+        f"max |rel. residual| {_e(worst)} over {len(runs)} run(s)",
+        f"continuum trapezoid form with the D∞ a (no F): |residual| up to {_g(cont)}",
+    )
+
+
+def measure_identity_boundary(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [
+        d for d in _lem(diags) if _diffusive(d) and np.isfinite(_num(d, "residual_boundary_grid"))
+    ]
+    if not runs:
+        return _none("no steady states with K > 0 and D > 0")
+    gap = np.array([_num(d, "residual_boundary_grid") for d in runs])
+    worst = float(np.max(np.abs(gap)))
+    dh = _max_abs(runs, "residual_grid")
+    jg = _max_abs(runs, "residual_functional_G")
+    cis = [_num(d, "ci") for d in runs]
+    k = int(np.argmax(np.abs(gap)))
+    return Measurement(
+        worst,
+        None,
+        len(runs),
+        worst <= claim.tolerance,
+        bool(dh <= claim.corrected_tolerance),
+        f"|∫h − (U/K)∫a^(1−m) − (D/K)∮a^(1−m)∂h/∂n| / ∫h up to {_g(worst)} "
+        f"(CI = {_g(cis[k])}, m = {_g(_num(runs[k], 'm'))}; {len(runs)} run(s))",
+        f"Δh form holds to {_e(dh)}; the boundary form equals J_G = ∫h − "
+        f"(D/K)∫hΔa^(1−m) with ∫hΔa^(1−m) summed by parts (|residual| ≤ {_g(jg)}, "
+        "the continuum Δh form's discretisation error)",
+    )
+
+
+def _sv_runs(diags: Diagnostics) -> list[Mapping[str, object]]:
+    return [
+        d
+        for d in _lem(diags)
+        if _negligible_diffusion(d) and _num(d, "m") != 1.0 and _arr(d, "sv_along_fd").size
+    ]
+
+
+def _sign_counts(runs, key):
+    good = total = 0
+    for d in runs:
+        v = _finite(_arr(d, key))
+        s = np.sign(1.0 - _num(d, "m"))
+        good += int(np.sum(np.sign(v) == s))
+        total += v.size
+    return good, total
+
+
+def _fd_agreement(runs):
+    worst = 0.0
+    for d in runs:
+        for tag in ("along", "random"):
+            fd, full = _arr(d, f"sv_{tag}_fd"), _arr(d, f"sv_{tag}_full")
+            if fd.size and full.size:
+                worst = max(worst, float(np.max(np.abs(fd - full) / np.abs(full))))
+    return worst
+
+
+def measure_sv_along(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = _sv_runs(diags)
+    if not runs:
+        return _none("no m ≠ 1 steady states with D = 0 or CI ≥ 1e5")
+    good, total = _sign_counts(runs, "sv_along_fd")
+    frac = good / total if total else math.nan
+    paper_dev = max(
+        float(np.max(np.abs(_arr(d, "sv_along_paper") / _arr(d, "sv_along_full") - 1.0)))
+        for d in runs
+    )
+    return Measurement(
+        frac,
+        None,
+        len(runs),
+        bool(frac >= 1.0 - claim.tolerance),
+        None,
+        f"{good}/{total} along-flow variations (g = φ(h)) have the sign of 1 − m "
+        f"({len(runs)} run(s))",
+        f"FD curvature vs full analytic formula: max rel. diff {_e(_fd_agreement(runs))}; "
+        f"paper's eq. 2nd_var_D0 vs full, along-flow: max rel. diff {_e(paper_dev)}",
+    )
+
+
+def measure_sv_general(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = _sv_runs(diags)
+    if not runs:
+        return _none("no m ≠ 1 steady states with D = 0 or CI ≥ 1e5")
+    indefinite = 0
+    ratios = []
+    for d in runs:
+        lam = _finite(_arr(d, "sv_eigenvalues"))
+        s = np.sign(1.0 - _num(d, "m"))
+        if lam.size and np.any(np.sign(lam) != s):
+            indefinite += 1
+        if lam.size:
+            ratios.append(f"{_g(lam.min())}…{_g(lam.max())}")
+    good, total = _sign_counts(runs, "sv_random_fd")
+    along_good, along_total = _sign_counts(runs, "sv_along_fd")
+    paper_dev = [
+        float(np.median(np.abs(_arr(d, "sv_random_paper") / _arr(d, "sv_random_full") - 1.0)))
+        for d in runs
+        if _arr(d, "sv_random_full").size
+    ]
+    holds = indefinite == 0 and good == total
+    wrong = 1.0 - good / total if total else math.nan
+    return Measurement(
+        wrong,
+        None,
+        len(runs),
+        bool(holds) if claim.tolerance == 0.0 else bool(wrong <= claim.tolerance),
+        bool(along_total and along_good == along_total),
+        f"smooth-mode spectrum has both signs in {indefinite}/{len(runs)} run(s); "
+        f"{total - good}/{total} random smooth modes have the sign of m − 1",
+        f"spectra (λ min…max [m]): {', '.join(ratios)}; paper's formula vs full on random modes: "
+        f"median rel. diff {_g(float(np.median(paper_dev))) if paper_dev else 'n/a'}",
+    )
+
+
+def measure_dual(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [
+        d
+        for d in _lem(diags)
+        if _negligible_diffusion(d)
+        and _num(d, "m") != 1.0
+        and np.isfinite(_num(d, "dual_frac_increase_nonneutral"))
+    ]
+    if not runs:
+        return _none("no m ≠ 1 steady states with D = 0 or CI ≥ 1e5")
+    by_m: dict[float, list[float]] = {}
+    for d in runs:
+        by_m.setdefault(_num(d, "m"), []).append(_num(d, "dual_frac_increase_nonneutral"))
+    parts, worst = [], 0.0
+    for m, fr in sorted(by_m.items()):
+        fr = np.array(fr)
+        target = 1.0 if m < 1 else 0.0
+        worst = max(worst, float(np.max(np.abs(fr - target))))
+        parts.append(f"{_m_label(m)}: {_g(fr.mean())} ± {_g(fr.std())} (n = {fr.size})")
+    ocn = [
+        f"{_m_label(_num(d, 'm'))} {d.get('sense')}: {_g(_num(d, 'dual_frac_increase_nonneutral'))}"
+        for d in _ocn(diags)
+        if np.isfinite(_num(d, "dual_frac_increase_nonneutral"))
+    ]
+    return Measurement(
+        worst,
+        None,
+        len(runs),
+        worst <= claim.tolerance,
+        None,
+        "fraction of reroutes increasing Σa^(1−m): " + "; ".join(parts),
+        ("OCN networks: " + "; ".join(ocn)) if ocn else "",
+    )
+
+
+def measure_k0(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [
+        d for d in _lem(diags) if _num(d, "K") == 0.0 and np.isfinite(_num(d, "k0_argmin_paper"))
+    ]
+    if not runs:
+        return _none("no K = 0 steady states")
+    paper = _max_abs(runs, "k0_argmin_paper")
+    corr = _max_abs(runs, "k0_argmin_corrected")
+    rmin = _max_abs(runs, "k0_rel_min_corrected")
+    p_min = float(np.min(np.abs([_num(d, "k0_argmin_paper") for d in runs])))
+    return Measurement(
+        p_min,
+        None,
+        len(runs),
+        bool(paper <= claim.tolerance),
+        bool(corr <= claim.corrected_tolerance and rmin <= claim.corrected_tolerance),
+        f"line minimiser of ∫h + D/(2U)|∇h|² along h_ss + εg: |ε*| ≥ {_g(p_min)} "
+        f"({len(runs)} run(s))",
+        f"corrected ∫D/(2U)|∇h|² − h: |ε*| ≤ {_e(corr)}, minimum = −½∫h_ss to {_e(rmin)}",
+    )
+
+
+def measure_beta(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [
+        d
+        for d in _ocn(diags)
+        if _num(d, "m") == 0.5 and d.get("sense") == "min" and np.isfinite(_num(d, "beta"))
+    ]
+    if not runs:
+        return _none("no γ = 0.5 minimised OCNs")
+    b = np.array([_num(d, "beta") for d in runs])
+    lem = _finite(
+        [_num(d, "beta") for d in _lem(diags) if _num(d, "m") == 0.5 and _negligible_diffusion(d)]
+    )
+    lo = runs[0].get("beta_x_lo")
+    hi = runs[0].get("beta_x_hi")
+    return Measurement(
+        float(b.mean()),
+        float(b.std()),
+        len(runs),
+        bool(abs(b.mean() - 0.43) <= claim.tolerance),
+        None,
+        f"β = {b.mean():.3f} ± {b.std():.3f} over {len(runs)} OCN(s)",
+        f"fit range of the first run [{_g(float(lo))}, {_g(float(hi))}] cells"
+        + (f"; LEM m = 0.5: β = {lem.mean():.3f} ± {lem.std():.3f}" if lem.size else ""),
+    )
+
+
+def measure_similarity(diags: Diagnostics, claim: Claim) -> Measurement:
+    pairs = []
+    for m in sorted({_num(d, "m") for d in _ocn(diags)}):
+        sense = "min" if m < 1 else "max"
+        o = [
+            d
+            for d in _ocn(diags)
+            if _num(d, "m") == m and d.get("sense") == sense and np.isfinite(_num(d, "beta"))
+        ]
+        lm = [
+            d
+            for d in _lem(diags)
+            if _num(d, "m") == m and _negligible_diffusion(d) and np.isfinite(_num(d, "beta"))
+        ]
+        if o and lm:
+            pairs.append((m, lm, o))
+    if not pairs:
+        return _none("no OCN and D → 0 LEM runs with the same m")
+    parts, notes, worst = [], [], 0.0
+    for m, lm, o in pairs:
+        bl = np.array([_num(d, "beta") for d in lm])
+        bo = np.array([_num(d, "beta") for d in o])
+        delta = float(bl.mean() - bo.mean())
+        worst = max(worst, abs(delta))
+        parts.append(f"{_m_label(m)}: Δβ = {delta:+.3f} (LEM {bl.mean():.3f}, OCN {bo.mean():.3f})")
+        a_l = np.concatenate([_arr(d, "area_cells") for d in lm])
+        a_o = np.concatenate([_arr(d, "area_cells") for d in o])
+        lo = max(max(_num(d, "beta_x_lo") for d in lm), max(_num(d, "beta_x_lo") for d in o))
+        hi = min(min(_num(d, "beta_x_hi") for d in lm), min(_num(d, "beta_x_hi") for d in o))
+        if a_l.size and a_o.size and hi > lo:
+            notes.append(f"{_m_label(m)}: KS distance {_g(ks_distance(a_l, a_o, lo, hi))}")
+    return Measurement(
+        worst,
+        None,
+        sum(len(lm) + len(o) for _, lm, o in pairs),
+        worst <= claim.tolerance,
+        None,
+        "; ".join(parts),
+        ("two-sample KS distance of a on the common fit range: " + "; ".join(notes))
+        if notes
+        else "",
+    )
+
+
+def _groups(runs):
+    out: dict[tuple[float, int, int], list] = {}
+    for d in runs:
+        key = (_num(d, "m"), int(_num(d, "ny")), int(_num(d, "nx")))
+        out.setdefault(key, []).append(d)
+    return out
+
+
+def measure_channelization(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [d for d in _lem(diags) if _diffusive(d) and np.isfinite(_num(d, "symmetry_defect"))]
+    if not runs:
+        return _none("no steady states with K > 0 and D > 0")
+    parts, monotone, both = [], True, 0
+    for (m, ny, nx), group in sorted(_groups(runs).items()):
+        group = sorted(group, key=lambda d: _num(d, "ci"))
+        chan = [_num(d, "symmetry_defect") > claim.tolerance for d in group]
+        cis = [_num(d, "ci") for d in group]
+        if any(chan) and not all(chan):
+            both += 1
+        first = chan.index(True) if any(chan) else len(chan)
+        if any(not c for c in chan[first:]):
+            monotone = False
+        below = [c for c, ch in zip(cis, chan, strict=True) if not ch]
+        above = [c for c, ch in zip(cis, chan, strict=True) if ch]
+        parts.append(
+            f"{_m_label(m)} {ny}×{nx}: unchannelled at CI {', '.join(_g(c) for c in below) or '—'}"
+            f"; channelled at CI {', '.join(_g(c) for c in above) or '—'}"
+        )
+    holds: bool | None = monotone if (both or not monotone) else None
+    defects = ", ".join(f"{_g(_num(d, 'ci'))}: {_e(_num(d, 'symmetry_defect'))}" for d in runs)
+    return Measurement(
+        float(both),
+        None,
+        len(runs),
+        holds,
+        None,
+        "; ".join(parts),
+        f"symmetry defect by CI: {defects}"
+        + ("" if both else "; no series contains both classes, so no threshold is bracketed"),
+    )
+
+
+def measure_fig6(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [
+        d
+        for d in _lem(diags)
+        if _diffusive(d)
+        and np.isfinite(_num(d, "profile_fullness"))
+        and max(_num(d, "nx"), _num(d, "ny")) >= 3 * min(_num(d, "nx"), _num(d, "ny"))
+    ]
+    groups = {k: v for k, v in _groups(runs).items() if len(v) >= 2}
+    if not groups:
+        return _none("fewer than 2 long-domain steady states of one m")
+    parts, increasing = [], True
+    for (m, ny, nx), group in sorted(groups.items()):
+        group = sorted(group, key=lambda d: _num(d, "ci"))
+        full = np.array([_num(d, "profile_fullness") for d in group])
+        if np.any(np.diff(full) <= claim.tolerance):
+            increasing = False
+        parts.append(
+            f"{_m_label(m)} {ny}×{nx}: "
+            + ", ".join(
+                f"CI {_g(_num(d, 'ci'))} → {f:.3f}" for d, f in zip(group, full, strict=True)
+            )
+        )
+    n = sum(len(g) for g in groups.values())
+    return Measurement(
+        float(n), None, n, increasing, None, "profile fullness mean(h̄)/max(h̄): " + "; ".join(parts)
+    )
+
+
+# --------------------------------------------------------------------------- the registry
+
+_D0_ONLY = "D = 0 steady states"
+_NEGL = "steady states with D = 0 or CI ≥ 1e5, m ≠ 1"
+
+REGISTRY: tuple[Claim, ...] = (
+    Claim(
+        id="identity-d0",
+        where="§4.3 and App. A (eqs. functional_D0_C_a, int_flov_3, OCN_D0)",
+        statement="At a D = 0 steady state ∫h = (U/K)∫a^(1−m).",
+        paper_value="equality",
+        method=f"{_D0_ONLY}: exact D∞ grid form Σcell_area·h = (U/K)dx²Σa^(1−m)F (notes §3), "
+        "relative residual; the continuum trapezoid form is reported alongside",
+        tolerance=1e-5,
+        tolerance_text="|residual| ≤ 1e-5 (the grid form's residual is −(dx²/K)ΣFa^(1−m)R/Σh, "
+        "i.e. of the order of the LEM's steady-state tolerance max|R|/U ≤ 1e-6)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_identity_d0,
+    ),
+    Claim(
+        id="ocn-energy-elevation",
+        where="§3 (eq. OCN_obj and the sentence after it)",
+        statement="The OCN energy Σ A_i^γ (γ = 1 − m) is proportional to the mean elevation of "
+        "the discretised domain.",
+        paper_value="Σh ∝ ΣA^γ",
+        method=f"{_D0_ONLY}: ratio Σcell_area·h / ((U/K)dx²Σa^(1−m)) (no link factor)",
+        tolerance=1e-3,
+        tolerance_text="|ratio − 1| ≤ 1e-3 (100× the grid identity's tolerance; link-length "
+        "effects are O(0.1))",
+        corrected_statement="Σcell_area·h = (U/K)dx²Σa^(1−m)F with the link factor "
+        "F = cos r + (4r/π) sin r ∈ [1, √2] (notes §3–4)",
+        corrected_tolerance=1e-5,
+        measure=measure_ocn_energy,
+    ),
+    Claim(
+        id="m1-invariance",
+        where="§4.3 (after eq. min_condition_D0)",
+        statement="For m = 1 (D = 0) all steady states have the same mean elevation U/K, "
+        "whatever their network.",
+        paper_value="K·mean(h)/U = 1 for every network",
+        method="m = 1, D = 0 steady states on one grid with different seeds: spread "
+        "(max−min)/mean of K·mean(h)/U (interior-node means)",
+        tolerance=1e-3,
+        tolerance_text="spread ≤ 1e-3 (1000× the solver tolerance, well below link-factor "
+        "differences between networks)",
+        corrected_statement="on the D∞ grid K·mean(h)/U = mean(F) exactly, which depends on the "
+        "network through the flow directions (notes §5)",
+        corrected_tolerance=1e-5,
+        measure=measure_m1_invariance,
+    ),
+    Claim(
+        id="identity-general-dh",
+        where="§6 and App. B (eqs. functional_G_C_1 with int_flov_3)",
+        statement="At a steady state with D > 0, ∫h = (U/K)∫a^(1−m) + (D/K)∫a^(1−m)Δh.",
+        paper_value="equality",
+        method="steady states with K > 0, D > 0: exact D∞ grid form "
+        "Σcell_area·h = (dx²/K)ΣFa^(1−m)(U + DΔ₅h), relative residual",
+        tolerance=1e-5,
+        tolerance_text="|residual| ≤ 1e-5 (of the order of the steady-state tolerance)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_identity_dh,
+    ),
+    Claim(
+        id="identity-general-boundary",
+        where="§6 (eqs. functional_G, functional_G_C_2)",
+        statement="At a steady state the objective is (U/K)∫a^(1−m) + (D/K)∮a^(1−m)∂h/∂n: the "
+        "D = 0 objective plus a boundary flux.",
+        paper_value="equality (with ∫h)",
+        method="steady states with K > 0, D > 0: relative gap between Σcell_area·h and "
+        "(U/K)dx²ΣFa^(1−m) + (D/K)∮a^(1−m)∂h/∂n (one-sided boundary derivative)",
+        tolerance=1e-2,
+        tolerance_text="|gap| ≤ 1e-2 (the boundary form's own discretisation error is ≤ 2e-3 "
+        "on a 200-node stripe, measured in the tests)",
+        corrected_statement="∫h = (U/K)∫a^(1−m) + (D/K)∫a^(1−m)Δh (notes §5); the boundary "
+        "form equals J_G = ∫h − (D/K)∫hΔa^(1−m) only with ∫hΔa^(1−m) summed by parts — "
+        "pointwise it diverges at divides (notes §6.3)",
+        corrected_tolerance=1e-5,
+        measure=measure_identity_boundary,
+    ),
+    Claim(
+        id="second-variation-along",
+        where="§4.3 (eqs. 2nd_var_D0, min_condition_D0)",
+        statement="δ²J2 has the sign of (1 − m): minima for 0 < m < 1, maxima for m > 1 — "
+        "checked for variations along the flow (∇g ∥ ∇h), where the paper's formula is exact.",
+        paper_value="sign(δ²J2) = sign(1 − m)",
+        method=f"{_NEGL}: FD curvature d²J2[h + εg]/dε² (Richardson) for g = φ_j(h), j = 1…4",
+        tolerance=0.0,
+        tolerance_text="every variation (a sign claim has no slack)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_sv_along,
+    ),
+    Claim(
+        id="second-variation-general",
+        where="§4.3 (eq. min_condition_D0: 'positive definite for any non-zero variation g')",
+        statement="δ²J2 = ((1−m)/m²)(U/K)^(1/m)∫|∇g|²|∇h|^(−(m+1)/m) has the sign of (1 − m) for "
+        "every variation g.",
+        paper_value="definite, sign(1 − m)",
+        method=f"{_NEGL}: spectrum of the full second variation on the smoothest sine modes "
+        "(Rayleigh–Ritz) and the FD curvature of seeded random smooth modes",
+        tolerance=0.0,
+        tolerance_text="no eigenvalue and no random mode of the wrong sign",
+        corrected_statement="δ²J2 = (U/K)^(1/m)∫|∇h|^(p−2)[p(p−1)(∇g·n̂)² + p|∇g_⊥|²], "
+        "p = (m−1)/m: the sign of (1 − m) holds along the flow only; cross-flow variations have "
+        "the opposite sign, so in 2-D the critical points are saddles (notes §6.1)",
+        corrected_tolerance=0.0,
+        measure=measure_sv_general,
+    ),
+    Claim(
+        id="dual-extremum",
+        where="§4.2, §5 (eq. OCN_D0 with the second variation)",
+        statement="Steady-state networks are local minima of ∫a^(1−m) for m < 1 and local "
+        "maxima for m > 1.",
+        paper_value="fraction of increasing reroutes ≈ 1 (m < 1), ≈ 0 (m > 1)",
+        method=f"{_NEGL}: D8 steepest-descent network of the steady state; 2000 seeded "
+        "single-link reroutes (loop-free, no crossing diagonals); fraction of the non-neutral "
+        "ones that increase ΣA^(1−m) (areas recomputed)",
+        tolerance=0.05,
+        tolerance_text="|fraction − target| ≤ 0.05 ('≈')",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_dual,
+    ),
+    Claim(
+        id="k0-functional",
+        where="§6 and App. C (eqs. functional_K0, 1st_var_1_K0)",
+        statement="The K = 0 steady state D Δh + U = 0 is the minimiser of ∫h + D/(2U)|∇h|².",
+        paper_value="minimum at h_ss",
+        method="K = 0 steady states: line minimiser ε* of each functional along h_ss + εg "
+        "(g a seeded smooth mode, max|g| = max h_ss; both functionals exactly quadratic in ε)",
+        tolerance=1e-5,
+        tolerance_text="|ε*| ≤ 1e-5 (the corrected functional's ε* is bounded by the "
+        "steady-state residual, ~1e-6)",
+        corrected_statement="h_ss minimises ∫D/(2U)|∇h|² − h, minimum −½∫h_ss; the paper's "
+        "functional is minimised by −h_ss (sign slip in its integration by parts, notes §6.2)",
+        corrected_tolerance=1e-5,
+        measure=measure_k0,
+    ),
+    Claim(
+        id="beta-ocn",
+        where="§5 (Fig. 5a)",
+        statement="Greedy (feasible) OCNs with γ = 0.5 have P(a ≥ x) ~ x^(−β) with β ≈ 0.43.",
+        paper_value="β ≈ 0.43",
+        method="γ = 0.5 minimised OCNs: β by the fixed fit rule of landvar.variational.exceedance "
+        "(range [10 a_min, a_max/10], OLS on 10 points per decade); mean ± std over seeds",
+        tolerance=0.035,
+        tolerance_text="|β − 0.43| ≤ 0.035 (half the gap to the near-global-optimum 0.5, so the "
+        "two regimes stay distinguishable)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_beta,
+    ),
+    Claim(
+        id="ocn-lem-similarity",
+        where="§5 (Fig. 5)",
+        statement="OCNs (minimised for m = 0.5, maximised for m = 1.5) and LEM steady states have "
+        "very similar power-law distributions of a at small a.",
+        paper_value="similar exponents",
+        method="per m: Δβ = mean β_LEM − mean β_OCN (same fit rule; LEM runs with D = 0 or "
+        "CI ≥ 1e5); two-sample KS distance on the common fit range as a secondary statistic",
+        tolerance=0.035,
+        tolerance_text="|Δβ| ≤ 0.035 (the resolution the paper needs to tell 0.43 from 0.5)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_similarity,
+    ),
+    Claim(
+        id="channelization-threshold",
+        where="§2 (Fig. 2; CI_cr ≈ 37 for m = 1 on the stripe)",
+        statement="Steady states are smooth and unchannelled at low CI and channelled above a "
+        "critical CI.",
+        paper_value="CI_cr ≈ 37 (m = 1, stripe)",
+        method="steady states with K, D > 0 grouped by m and grid: symmetry defect "
+        "‖h − P_sym h‖/‖h‖ (P_sym: average over the domain's symmetries) against CI",
+        tolerance=1e-3,
+        tolerance_text="channelled if defect > 1e-3 (unchannelled steady states are symmetric to "
+        "the solver tolerance, channels break the symmetry at O(0.1)); one transition per series",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_channelization,
+    ),
+    Claim(
+        id="fig6-flatter-profile",
+        where="§6 (Fig. 6a)",
+        statement="On the long domain, higher CI gives a flatter (more uniform) mean elevation "
+        "profile h̄.",
+        paper_value="monotone in CI",
+        method="long-domain steady states: fullness mean(h̄)/max(h̄) of the profile averaged "
+        "over 100 < x < 600 m, against CI",
+        tolerance=0.0,
+        tolerance_text="strictly increasing with CI",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_fig6,
+    ),
+)
+
+
+def evaluate(
+    diagnostics: Diagnostics,
+    registry: Sequence[Claim] = REGISTRY,
+    tolerances: Mapping[str, float] | None = None,
+) -> list[Row]:
+    """Measure every claim of ``registry`` on ``diagnostics``.
+
+    Parameters
+    ----------
+    diagnostics : sequence of dicts
+        Diagnostics of LEM steady states and OCNs (each with ``kind``).
+    registry : sequence of Claim
+        Claims to evaluate (default :data:`REGISTRY`).
+    tolerances : mapping, optional
+        Tolerance overrides by claim id (e.g. from the pipeline config).
+    """
+    tolerances = dict(tolerances or {})
+    known = {c.id for c in registry}
+    unknown = set(tolerances) - known
+    if unknown:
+        raise ValueError(f"tolerances for unknown claims: {sorted(unknown)}")
+    rows = []
+    for claim in registry:
+        if claim.id in tolerances:
+            claim = dataclasses.replace(claim, tolerance=float(tolerances[claim.id]))
+        rows.append(Row(claim, claim.measure(diagnostics, claim)))
+    return rows
+
+
+def _cell(text: str) -> str:
+    return text.replace("|", "\\|").replace("\n", " ")
+
+
+def render_markdown(rows: Sequence[Row]) -> str:
+    """The claims table (claim, paper value, measured, tolerance, verdict) and per-claim notes."""
+    lines = [
+        "| Claim | Paper | Measured | Tolerance | Verdict |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for row in rows:
+        c, m = row.claim, row.measurement
+        lines.append(
+            "| "
+            + " | ".join(
+                _cell(x)
+                for x in (
+                    f"**{c.id}** — {c.statement}",
+                    f"{c.paper_value} ({c.where})",
+                    m.summary,
+                    c.tolerance_text,
+                    f"**{row.verdict}**",
+                )
+            )
+            + " |"
+        )
+    lines += ["", "## How each claim is measured", ""]
+    for row in rows:
+        c, m = row.claim, row.measurement
+        lines.append(f"- **{c.id}**: {c.method}.")
+        if c.corrected_statement:
+            lines.append(f"  Corrected statement: {c.corrected_statement}.")
+        if m.note:
+            lines.append(f"  {m.note}.")
+    return "\n".join(lines) + "\n"
+
+
+def rows_to_records(rows: Sequence[Row]) -> list[dict[str, object]]:
+    """Plain records (one per claim) for a table file (e.g. claims.nc)."""
+    out = []
+    for row in rows:
+        c, m = row.claim, row.measurement
+        out.append(
+            {
+                "id": c.id,
+                "where": c.where,
+                "statement": c.statement,
+                "paper_value": c.paper_value,
+                "method": c.method,
+                "tolerance": c.tolerance,
+                "tolerance_text": c.tolerance_text,
+                "corrected_statement": c.corrected_statement or "",
+                "measured_value": m.value,
+                "measured_spread": math.nan if m.spread is None else m.spread,
+                "n_runs": m.n_runs,
+                "measured": m.summary,
+                "note": m.note,
+                "verdict": row.verdict,
+            }
+        )
+    return out

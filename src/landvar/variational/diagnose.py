@@ -1,0 +1,348 @@
+"""One call per steady state (or network): every variational diagnostic as named numbers/arrays.
+
+:func:`diagnose_steady_state` and :func:`diagnose_network` return flat dicts whose keys are
+listed, with units and long names, in :data:`VARIABLES`; :mod:`.claims` reads lists of such
+dicts. Non-numeric entries (``kind``, ``sense``) are strings. Nothing here touches files; see
+:mod:`.dataset` for the xarray form the CLI writes.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from landvar.variational import dual
+from landvar.variational import second_variation as sv
+from landvar.variational.exceedance import exceedance, fit_exceedance_exponent
+from landvar.variational.identities import (
+    check_exponent,
+    continuum_identities,
+    grid_identities,
+    route,
+)
+from landvar.variational.k0 import k0_functionals
+from landvar.variational.lattice import as_field, cell_gradient, check_real, interior, spacing
+from landvar.variational.morphology import mean_profile, profile_fullness, symmetry_defect
+
+#: name -> (dims, units, long_name) of every entry the diagnose functions can return.
+VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
+    # parameters
+    "m": ((), "1", "erosion exponent m"),
+    "K": ((), "m^(1-m) yr-1", "erodibility K"),
+    "D": ((), "m2 yr-1", "diffusivity D"),
+    "U": ((), "m yr-1", "uplift rate U"),
+    "dx": ((), "m", "node spacing"),
+    "ny": ((), "1", "number of node rows"),
+    "nx": ((), "1", "number of node columns"),
+    "length": ((), "m", "distance l between the h = 0 edges used in CI"),
+    "ci": ((), "1", "channelization index K l^(m+1) / D (inf for D = 0)"),
+    "seed": ((), "1", "seed of the random perturbations of the diagnostics"),
+    # identities, exact grid forms
+    "sum_cell_h": ((), "m3", "sum of cell_area * h"),
+    "sum_area_drop": ((), "m3", "sum of A * (h - sum_k P_k h_k), D-infinity"),
+    "sum_slope_link": ((), "m3", "dx^2 sum a s F"),
+    "uplift_term_grid": ((), "m3", "(dx^2/K) sum F a^(1-m) U"),
+    "diffusion_term_grid": ((), "m3", "(D dx^2/K) sum F a^(1-m) Laplacian(h)"),
+    "boundary_term": ((), "m3", "(D/K) boundary integral of a^(1-m) dh/dn"),
+    "residual_dinf": ((), "1", "relative residual of sum cell_area h = sum A dh"),
+    "residual_link": ((), "1", "relative residual of sum A dh = dx^2 sum a s F"),
+    "residual_d0_grid": ((), "1", "relative residual of sum cell_area h = uplift_term_grid"),
+    "residual_grid": ((), "1", "relative residual of the exact grid identity (uplift + diffusion)"),
+    "residual_boundary_grid": ((), "1", "relative gap sum cell_area h vs uplift + boundary term"),
+    "residual_predicted": ((), "1", "identity residual predicted from the steady-state residual"),
+    "steady_residual": ((), "1", "max |U + D Lap h - K a^m s| / U"),
+    "mean_F": ((), "1", "mean link factor F of the interior nodes"),
+    "mean_h_interior": ((), "m", "mean elevation of the interior nodes"),
+    "mean_h_trapezoid": ((), "m", "domain mean elevation, trapezoid rule"),
+    "n_pits": ((), "1", "interior pits resolved by the routing"),
+    "ocn_energy_ratio": ((), "1", "sum cell_area h / ((U/K) dx^2 sum a^(1-m)), no link factor"),
+    # identities, continuum forms with the D-infinity a
+    "int_h": ((), "m3", "integral of h (trapezoid)"),
+    "uplift_term": ((), "m3", "(U/K) integral of a^(1-m) (trapezoid)"),
+    "diffusion_term": ((), "m3", "(D/K) integral of a^(1-m) Laplacian(h)"),
+    "weak_term": ((), "m3", "(D/K) integral of h Laplacian(a^(1-m)) (summed by parts)"),
+    "functional_G": ((), "m3", "paper's J_G = int h - weak_term"),
+    "residual_d0": ((), "1", "relative residual of int h = (U/K) int a^(1-m)"),
+    "residual_dh": ((), "1", "relative residual of the continuum Laplacian (dh) form"),
+    "residual_boundary": ((), "1", "relative gap int h vs the paper's boundary form"),
+    "residual_functional_G": ((), "1", "relative residual of J_G = boundary form"),
+    # second variation
+    "sv_along_full": (("along_mode",), "m3", "full second variation of J2, along-flow g"),
+    "sv_along_paper": (("along_mode",), "m3", "paper's eq. 2nd_var_D0, along-flow g"),
+    "sv_along_fd": (("along_mode",), "m3", "finite-difference curvature of J2, along-flow g"),
+    "sv_along_cross_fraction": (("along_mode",), "1", "cross-flow fraction of along-flow g"),
+    "sv_random_full": (("random_mode",), "m3", "full second variation of J2, random smooth g"),
+    "sv_random_paper": (("random_mode",), "m3", "paper's eq. 2nd_var_D0, random smooth g"),
+    "sv_random_fd": (("random_mode",), "m3", "finite-difference curvature, random smooth g"),
+    "sv_random_cross_fraction": (("random_mode",), "1", "cross-flow fraction of random g"),
+    "sv_eigenvalues": (("smooth_mode",), "m", "second-variation spectrum on sine modes"),
+    "sv_cross_fraction_min": ((), "1", "cross-flow fraction of the lowest smooth mode"),
+    "sv_cross_fraction_max": ((), "1", "cross-flow fraction of the highest smooth mode"),
+    "sv_fd_max_rel_error": ((), "1", "max |FD - full| / |full| over all variations"),
+    "sv_zero_gradient_cells": ((), "1", "cells with zero gradient (second variation skipped)"),
+    "j2": ((), "m3", "J2 = (U/K)^(1/m) sum over cells of |grad h|^((m-1)/m) dx^2"),
+    # dual test
+    "dual_energy": ((), "cells^(1-m)", "sum over interior nodes of A^(1-m), A in cells"),
+    "dual_n_valid": ((), "1", "valid single-link reroutes tried"),
+    "dual_frac_increase": ((), "1", "fraction of reroutes increasing sum A^(1-m)"),
+    "dual_frac_decrease": ((), "1", "fraction of reroutes decreasing sum A^(1-m)"),
+    "dual_frac_increase_nonneutral": ((), "1", "fraction increasing among non-neutral moves"),
+    "dual_median_rel_change": ((), "1", "median relative change of sum A^(1-m)"),
+    "dual_crossings_initial": ((), "1", "crossing diagonal pairs in the tested network"),
+    # K = 0
+    "k0_eps": (("k0_eps",), "1", "step along h_ss + eps g (g scaled to max h_ss)"),
+    "k0_J_paper": (("k0_eps",), "m3", "paper's K = 0 functional int h + D/(2U)|grad h|^2"),
+    "k0_J_corrected": (("k0_eps",), "m3", "corrected functional int D/(2U)|grad h|^2 - h"),
+    "k0_argmin_paper": ((), "1", "minimiser eps* of the paper's functional along g"),
+    "k0_argmin_corrected": ((), "1", "minimiser eps* of the corrected functional along g"),
+    "k0_dJ_paper": ((), "m3", "first variation of the paper's functional at h_ss"),
+    "k0_dJ_corrected": ((), "m3", "first variation of the corrected functional at h_ss"),
+    "k0_rel_min_corrected": ((), "1", "(min J_corr + int h / 2) / (int h / 2)"),
+    # distributions and shape
+    "area_cells": (("node",), "1", "contributing area of interior nodes in cells, sorted"),
+    "exceedance_x": (("exceedance_point",), "1", "area in cells"),
+    "exceedance_p": (("exceedance_point",), "1", "exceedance probability P(A >= x)"),
+    "beta": ((), "1", "fitted exceedance exponent beta"),
+    "beta_stderr": ((), "1", "regression standard error of beta"),
+    "beta_x_lo": ((), "1", "lower end of the fit range [cells]"),
+    "beta_x_hi": ((), "1", "upper end of the fit range [cells]"),
+    "symmetry_defect": ((), "1", "||h - symmetrised h|| / ||h||"),
+    "profile_y": (("profile_node",), "m", "y coordinate of the mean profile"),
+    "profile_h": (("profile_node",), "m", "mean elevation profile across the domain"),
+    "profile_fullness": ((), "1", "trapezoid mean of the mean profile over its maximum"),
+    "profile_x0": ((), "m", "start of the x-window of the mean profile"),
+    "profile_x1": ((), "m", "end of the x-window of the mean profile"),
+}
+
+
+def _ci(K: float, D: float, length: float, m: float) -> float:
+    if D == 0.0:
+        return math.inf
+    return K * length ** (m + 1.0) / D
+
+
+def _second_variation_block(h, dx, m, K, U, seed, n_along, n_random, n_modes) -> dict:
+    out: dict[str, object] = {}
+    grad = cell_gradient(h, dx)
+    zero = int(np.sum(np.all(grad == 0.0, axis=0)))
+    out["sv_zero_gradient_cells"] = zero
+    out["j2"] = float("nan")
+    if zero:
+        return out  # J2 is not differentiable there (infinite for m < 1)
+    out["j2"] = sv.j2_value(h, dx, m, K, U)
+    worst = 0.0
+    for tag, gs in (
+        ("along", sv.along_flow_variations(h, n_along)),
+        ("random", sv.random_smooth_variations(h.shape, n_random, seed, n_modes)),
+    ):
+        full, paper, fd, cross = [], [], [], []
+        for g in gs:
+            a = sv.second_variation(h, g, dx, m, K, U)
+            f = sv.second_variation_fd(h, g, dx, m, K, U)["value"]
+            full.append(a["full"])
+            paper.append(a["paper"])
+            fd.append(f)
+            cross.append(a["cross_fraction"])
+            worst = max(worst, abs(f - a["full"]) / abs(a["full"]))
+        out[f"sv_{tag}_full"] = np.array(full)
+        out[f"sv_{tag}_paper"] = np.array(paper)
+        out[f"sv_{tag}_fd"] = np.array(fd)
+        out[f"sv_{tag}_cross_fraction"] = np.array(cross)
+    spec = sv.smooth_mode_spectrum(h, dx, m, K, U, n_modes)
+    out["sv_eigenvalues"] = spec["eigenvalues"]
+    out["sv_cross_fraction_min"] = spec["cross_fraction_min"]
+    out["sv_cross_fraction_max"] = spec["cross_fraction_max"]
+    out["sv_fd_max_rel_error"] = worst
+    return out
+
+
+def _distribution_block(area_cells: np.ndarray) -> dict:
+    out: dict[str, object] = {"area_cells": np.sort(area_cells)}
+    x, p = exceedance(area_cells)
+    out["exceedance_x"] = x
+    out["exceedance_p"] = p
+    try:
+        fit = fit_exceedance_exponent(area_cells)
+        out.update(beta=fit.beta, beta_stderr=fit.stderr, beta_x_lo=fit.x_lo, beta_x_hi=fit.x_hi)
+    except ValueError:  # too narrow a range (small or unchannelled domains)
+        out.update(beta=math.nan, beta_stderr=math.nan, beta_x_lo=math.nan, beta_x_hi=math.nan)
+    return out
+
+
+def _dual_block(receivers, shape, m, seed, n_dual, **kw) -> dict:
+    res = dual.dual_test(receivers, shape, m, n_trials=n_dual, seed=seed, **kw)
+    return {
+        "dual_energy": res["energy"],
+        "dual_n_valid": res["n_valid"],
+        "dual_frac_increase": res["frac_increase"],
+        "dual_frac_decrease": res["frac_decrease"],
+        "dual_frac_increase_nonneutral": res["frac_increase_nonneutral"],
+        "dual_median_rel_change": res["median_rel_change"],
+        "dual_crossings_initial": res["n_crossings_initial"],
+    }
+
+
+def diagnose_steady_state(
+    elevation: ArrayLike,
+    dx: float,
+    m: float,
+    K: float,
+    D: float,
+    U: float,
+    *,
+    length: float | None = None,
+    seed: int = 0,
+    n_dual: int = 2000,
+    n_along: int = 4,
+    n_random: int = 8,
+    n_modes: int = 6,
+    x_window: tuple[float, float] | None = None,
+    second_variation: bool = True,
+) -> dict[str, object]:
+    """Every diagnostic of one LEM steady state.
+
+    Parameters
+    ----------
+    elevation : array_like (ny, nx)
+        Steady-state elevation [m], exactly 0 on the edge nodes.
+    dx : float
+        Node spacing [m].
+    m, K, D, U : float
+        Parameters of the run (K = 0 is the Poisson case; D = 0 the paper's variational limit).
+    length : float, optional
+        Distance l between the h = 0 edges used for CI [m]; default the shorter side.
+    seed : int
+        Seed of the random variations and reroutes.
+    n_dual, n_along, n_random, n_modes : int
+        Valid reroutes of the dual test, along-flow and random smooth variations, and sine
+        modes per axis of the random variations and the spectrum.
+    x_window : (x0, x1), optional
+        x-range [m] of the mean profile (default all interior columns).
+    second_variation : bool
+        Compute the second-variation block (skip it to save time on large runs).
+
+    Returns
+    -------
+    dict
+        Keys of :data:`VARIABLES` that apply (K = 0 runs have the K = 0 block and no erosion
+        identities; K > 0 runs the identities, second variation and dual blocks), plus
+        ``kind = "lem"``.
+    """
+    h = as_field(elevation, "elevation")
+    if h.ndim != 2:
+        raise ValueError("elevation must be a 2-D array")
+    dx = spacing(dx)
+    m = check_exponent(m)
+    K = check_real(K, "K", nonneg=True)
+    D = check_real(D, "D", nonneg=True)
+    U = check_real(U, "U", positive=True)
+    if K == 0.0 and D == 0.0:
+        raise ValueError("K and D cannot both be 0")
+    ny, nx = h.shape
+    length = (
+        min(ny - 1, nx - 1) * dx if length is None else check_real(length, "length", positive=True)
+    )
+    out: dict[str, object] = {
+        "kind": "lem",
+        "m": m,
+        "K": K,
+        "D": D,
+        "U": U,
+        "dx": dx,
+        "ny": ny,
+        "nx": nx,
+        "length": length,
+        "ci": _ci(K, D, length, m),
+        "seed": int(seed),
+    }
+    grid, routing, a = route(h, dx)
+    area_cells = interior(a) / dx  # A / dx^2
+    out.update(_distribution_block(area_cells.ravel()))
+    out["symmetry_defect"] = symmetry_defect(h)
+    y, hbar = mean_profile(h, dx, x_window)
+    out["profile_y"], out["profile_h"] = y, hbar
+    out["profile_fullness"] = profile_fullness(hbar)
+    x0, x1 = x_window if x_window is not None else (dx, (nx - 2) * dx)
+    out["profile_x0"], out["profile_x1"] = float(x0), float(x1)
+    if K == 0.0:
+        g = sv.random_smooth_variations(h.shape, 1, seed, n_modes)[0]
+        res = k0_functionals(h, g, dx, D, U)
+        out.update(
+            k0_eps=res["eps"],
+            k0_J_paper=res["J_paper"],
+            k0_J_corrected=res["J_corrected"],
+            k0_argmin_paper=res["argmin_paper"],
+            k0_argmin_corrected=res["argmin_corrected"],
+            k0_dJ_paper=res["dJ_paper"],
+            k0_dJ_corrected=res["dJ_corrected"],
+            k0_rel_min_corrected=res["rel_min_corrected"],
+            int_h=res["int_h"],
+            mean_h_trapezoid=float(np.sum(h) / ((ny - 1) * (nx - 1))),
+            mean_h_interior=float(np.mean(interior(h))),
+        )
+        return out
+    gi = grid_identities(h, dx, m, K, D, U, routing=routing)
+    out.update(gi)
+    ci_terms = continuum_identities(h, a, dx, m, K, D, U)
+    ci_terms.pop("n_area_excluded")
+    out.update(ci_terms)
+    out["ocn_energy_ratio"] = gi["sum_cell_h"] / (
+        U / K * dx**2 * float(np.sum(interior(a) ** (1.0 - m)))
+    )
+    if second_variation:
+        out.update(_second_variation_block(h, dx, m, K, U, seed, n_along, n_random, n_modes))
+    try:
+        receivers = dual.d8_receivers(h, dx)
+    except ValueError:  # interior pits: no steepest-descent network
+        receivers = None
+    if receivers is not None:
+        out.update(_dual_block(receivers, h.shape, m, seed, n_dual))
+    return out
+
+
+def diagnose_network(
+    receivers: ArrayLike,
+    shape: tuple[int, int],
+    m: float,
+    *,
+    sense: str = "min",
+    seed: int = 0,
+    n_dual: int = 2000,
+) -> dict[str, object]:
+    """Diagnostics of one OCN: area distribution, exponent and the dual test.
+
+    Areas are node counts with every node counting 1 (the authors' OCN). The exceedance uses
+    the routed (interior) nodes, as for LEM runs; the dual test sums ``A^(1−m)`` over all
+    nodes including outlets, the OCN's own energy.
+
+    Parameters
+    ----------
+    receivers : array_like of int
+        Flat receiver index of every node, -1 on outlets.
+    shape : (ny, nx)
+        Lattice shape.
+    m : float
+        ``1 − γ`` of the OCN's exponent γ.
+    sense : {"min", "max"}
+        Whether the OCN was minimised or maximised (recorded, used by the claims).
+    """
+    if sense not in ("min", "max"):
+        raise ValueError(f"sense must be 'min' or 'max', got {sense!r}")
+    m = check_exponent(m)
+    shape = (int(shape[0]), int(shape[1]))
+    rec = np.asarray(receivers).ravel()
+    ones = np.ones(rec.size)
+    area = dual.network_areas(rec, shape, ones)
+    out: dict[str, object] = {
+        "kind": "ocn",
+        "m": m,
+        "sense": sense,
+        "ny": shape[0],
+        "nx": shape[1],
+        "seed": int(seed),
+    }
+    out.update(_distribution_block(area[rec >= 0]))
+    out.update(_dual_block(rec, shape, m, seed, n_dual, source=ones, include_outlets=True))
+    return out

@@ -1,0 +1,305 @@
+"""Claims registry: verdict logic on synthetic diagnostics (a claim that should fail fails)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from landvar.variational import claims as cl
+from landvar.variational.claims import (
+    CONTRADICTED,
+    CORRECTED,
+    NOT_MEASURED,
+    REGISTRY,
+    REPRODUCED,
+    evaluate,
+    render_markdown,
+    rows_to_records,
+    verdict,
+)
+
+
+def lem(**kw):
+    base = {
+        "kind": "lem",
+        "m": 0.5,
+        "K": 1e-3,
+        "D": 0.0,
+        "U": 0.01,
+        "ci": math.inf,
+        "ny": 101,
+        "nx": 101,
+    }
+    base.update(kw)
+    return base
+
+
+def ocn(**kw):
+    base = {"kind": "ocn", "m": 0.5, "sense": "min", "ny": 100, "nx": 100}
+    base.update(kw)
+    return base
+
+
+def verdict_of(claim_id, diags, **tol):
+    rows = evaluate(diags, tolerances=tol or None)
+    return {r.claim.id: r for r in rows}[claim_id]
+
+
+def test_verdict_table():
+    assert verdict(True, None) == REPRODUCED
+    assert verdict(True, False) == REPRODUCED
+    assert verdict(False, True) == CORRECTED
+    assert verdict(False, False) == CONTRADICTED
+    assert verdict(False, None) == CONTRADICTED
+    assert verdict(None, True) == NOT_MEASURED
+
+
+def test_registry_covers_issue_claims():
+    ids = {c.id for c in REGISTRY}
+    assert ids >= {
+        "identity-d0",
+        "identity-general-dh",
+        "identity-general-boundary",
+        "m1-invariance",
+        "second-variation-along",
+        "second-variation-general",
+        "dual-extremum",
+        "k0-functional",
+        "beta-ocn",
+        "ocn-lem-similarity",
+        "channelization-threshold",
+        "fig6-flatter-profile",
+    }
+    assert len(ids) == len(REGISTRY)
+    for c in REGISTRY:
+        assert c.statement and c.where and c.method and c.tolerance_text
+        assert (c.corrected_statement is None) == (c.corrected_tolerance is None)
+
+
+def test_no_data_gives_not_measured():
+    rows = evaluate([])
+    assert {r.verdict for r in rows} == {NOT_MEASURED}
+    assert all(math.isnan(r.measurement.value) for r in rows)
+
+
+def test_identity_d0():
+    good = [
+        lem(residual_d0_grid=3e-9, residual_d0=0.05),
+        lem(residual_d0_grid=-2e-8, residual_d0=0.04),
+    ]
+    assert verdict_of("identity-d0", good).verdict == REPRODUCED
+    bad = good + [lem(residual_d0_grid=4e-3, residual_d0=0.1)]  # an unconverged run
+    row = verdict_of("identity-d0", bad)
+    assert row.verdict == CONTRADICTED and row.measurement.value == pytest.approx(4e-3)
+    # D > 0 runs are not used by the D = 0 claim
+    assert (
+        verdict_of("identity-d0", [lem(D=0.005, ci=10.0, residual_d0_grid=0.5)]).verdict
+        == NOT_MEASURED
+    )
+
+
+def test_ocn_energy_corrected_by_link_factor():
+    runs = [lem(ocn_energy_ratio=1.08, residual_d0_grid=1e-9)]
+    assert verdict_of("ocn-energy-elevation", runs).verdict == CORRECTED
+    runs = [lem(ocn_energy_ratio=1.08, residual_d0_grid=1e-3)]
+    assert verdict_of("ocn-energy-elevation", runs).verdict == CONTRADICTED
+    runs = [lem(ocn_energy_ratio=1.0 + 1e-5, residual_d0_grid=1e-9)]
+    assert verdict_of("ocn-energy-elevation", runs).verdict == REPRODUCED
+
+
+def test_m1_invariance():
+    def run(mean_int, mean_f, **kw):
+        return lem(
+            m=1.0,
+            K=1e-3,
+            U=0.01,
+            mean_h_interior=mean_int,
+            mean_h_trapezoid=mean_int,
+            mean_F=mean_f,
+            **kw,
+        )
+
+    # mean(h) = (U/K) mean(F): networks differ in mean F by 3 % → corrected
+    runs = [run(10.0 * 1.05, 1.05), run(10.0 * 1.08, 1.08)]
+    row = verdict_of("m1-invariance", runs)
+    assert row.verdict == CORRECTED
+    assert row.measurement.value == pytest.approx(0.03 / 1.065, rel=1e-9)
+    # same mean: reproduced
+    assert verdict_of("m1-invariance", [run(10.5, 1.05), run(10.5, 1.05)]).verdict == REPRODUCED
+    # neither the paper's nor the grid statement: contradicted
+    assert verdict_of("m1-invariance", [run(10.0, 1.05), run(11.0, 1.05)]).verdict == CONTRADICTED
+    # one run cannot test invariance; runs on different grids are not pooled
+    assert verdict_of("m1-invariance", [run(10.5, 1.05)]).verdict == NOT_MEASURED
+    assert (
+        verdict_of("m1-invariance", [run(10.5, 1.05), run(11.0, 1.1, ny=51, nx=51)]).verdict
+        == NOT_MEASURED
+    )
+
+
+def test_identity_general_forms():
+    runs = [
+        lem(
+            D=0.005,
+            ci=100.0,
+            residual_grid=2e-8,
+            residual_dh=3e-3,
+            residual_boundary_grid=0.35,
+            residual_functional_G=3e-3,
+        )
+    ]
+    assert verdict_of("identity-general-dh", runs).verdict == REPRODUCED
+    row = verdict_of("identity-general-boundary", runs)
+    assert row.verdict == CORRECTED and row.measurement.value == pytest.approx(0.35)
+    runs[0]["residual_grid"] = 1e-2  # not a steady state: both fail
+    assert verdict_of("identity-general-dh", runs).verdict == CONTRADICTED
+    assert verdict_of("identity-general-boundary", runs).verdict == CONTRADICTED
+    runs = [lem(D=0.005, ci=1e5, residual_grid=1e-8, residual_boundary_grid=1e-3)]
+    assert verdict_of("identity-general-boundary", runs).verdict == REPRODUCED
+
+
+def sv_run(m, along, random, eig, **kw):
+    along, random = np.asarray(along, float), np.asarray(random, float)
+    return lem(
+        m=m,
+        sv_along_fd=along,
+        sv_along_full=along,
+        sv_along_paper=along,
+        sv_random_fd=random,
+        sv_random_full=random,
+        sv_random_paper=2 * random,
+        sv_eigenvalues=np.asarray(eig, float),
+        **kw,
+    )
+
+
+def test_second_variation_claims():
+    # m = 0.5: along-flow positive, but one random mode and the spectrum negative → corrected
+    runs = [sv_run(0.5, [1.0, 2.0], [0.3, -0.1], [-1.0, 2.0])]
+    assert verdict_of("second-variation-along", runs).verdict == REPRODUCED
+    assert verdict_of("second-variation-general", runs).verdict == CORRECTED
+    # m = 1.5 with every variation negative: the paper's statement holds
+    runs = [sv_run(1.5, [-1.0, -2.0], [-0.3, -0.1], [-3.0, -1.0])]
+    assert verdict_of("second-variation-general", runs).verdict == REPRODUCED
+    # an along-flow variation of the wrong sign: the along claim is contradicted, and the
+    # general one cannot be corrected by it
+    runs = [sv_run(0.5, [1.0, -2.0], [0.3, -0.1], [-1.0, 2.0])]
+    assert verdict_of("second-variation-along", runs).verdict == CONTRADICTED
+    assert verdict_of("second-variation-general", runs).verdict == CONTRADICTED
+    # only runs with negligible diffusion count
+    runs = [sv_run(0.5, [1.0, -2.0], [0.3], [1.0], D=0.005, ci=100.0)]
+    assert verdict_of("second-variation-along", runs).verdict == NOT_MEASURED
+
+
+def test_dual_extremum():
+    runs = [
+        lem(m=0.5, dual_frac_increase_nonneutral=0.99),
+        lem(m=1.5, dual_frac_increase_nonneutral=0.02),
+    ]
+    assert verdict_of("dual-extremum", runs).verdict == REPRODUCED
+    runs[1]["dual_frac_increase_nonneutral"] = 0.6  # m > 1 network is not a maximum
+    row = verdict_of("dual-extremum", runs)
+    assert row.verdict == CONTRADICTED and row.measurement.value == pytest.approx(0.6)
+
+
+def test_k0_functional():
+    runs = [
+        lem(
+            K=0.0,
+            D=0.005,
+            ci=0.0,
+            k0_argmin_paper=-0.09,
+            k0_argmin_corrected=1e-12,
+            k0_rel_min_corrected=1e-13,
+        )
+    ]
+    assert verdict_of("k0-functional", runs).verdict == CORRECTED
+    runs[0]["k0_argmin_corrected"] = 0.05
+    assert verdict_of("k0-functional", runs).verdict == CONTRADICTED
+
+
+def test_beta_and_similarity():
+    o = [
+        ocn(beta=0.44, area_cells=np.arange(1.0, 500.0), beta_x_lo=10.0, beta_x_hi=50.0),
+        ocn(beta=0.42, area_cells=np.arange(1.0, 500.0), beta_x_lo=10.0, beta_x_hi=50.0),
+    ]
+    row = verdict_of("beta-ocn", o)
+    assert row.verdict == REPRODUCED
+    assert row.measurement.value == pytest.approx(0.43) and row.measurement.spread == pytest.approx(
+        0.01
+    )
+    o_far = [ocn(beta=0.5, beta_x_lo=10.0, beta_x_hi=50.0)]
+    assert verdict_of("beta-ocn", o_far).verdict == CONTRADICTED
+    # maximised OCNs do not count for γ = 0.5
+    assert verdict_of("beta-ocn", [ocn(beta=0.43, sense="max")]).verdict == NOT_MEASURED
+    l_close = [lem(beta=0.45, area_cells=np.arange(1.0, 400.0), beta_x_lo=10.0, beta_x_hi=40.0)]
+    assert verdict_of("ocn-lem-similarity", o + l_close).verdict == REPRODUCED
+    l_far = [lem(beta=0.60, area_cells=np.arange(1.0, 400.0), beta_x_lo=10.0, beta_x_hi=40.0)]
+    row = verdict_of("ocn-lem-similarity", o + l_far)
+    assert row.verdict == CONTRADICTED and row.measurement.value == pytest.approx(0.17)
+    # LEM runs with diffusion are not compared (CI below the negligible-diffusion limit)
+    l_diff = [lem(beta=0.45, D=0.005, ci=100.0)]
+    assert verdict_of("ocn-lem-similarity", o + l_diff).verdict == NOT_MEASURED
+
+
+def test_channelization_threshold():
+    def run(ci, defect, m=1.0):
+        return lem(m=m, D=0.005, ci=ci, symmetry_defect=defect)
+
+    good = [run(10.0, 1e-8), run(100.0, 0.2), run(1e3, 0.3)]
+    assert verdict_of("channelization-threshold", good).verdict == REPRODUCED
+    bad = [run(10.0, 1e-8), run(100.0, 0.2), run(1e3, 1e-7)]  # smooth again above threshold
+    assert verdict_of("channelization-threshold", bad).verdict == CONTRADICTED
+    one_class = [run(10.0, 1e-8), run(20.0, 1e-8)]
+    assert verdict_of("channelization-threshold", one_class).verdict == NOT_MEASURED
+
+
+def test_fig6_profile():
+    def run(ci, full):
+        return lem(D=0.005, ci=ci, ny=101, nx=701, profile_fullness=full)
+
+    assert (
+        verdict_of("fig6-flatter-profile", [run(10, 0.6), run(100, 0.7), run(1e3, 0.8)]).verdict
+        == REPRODUCED
+    )
+    assert (
+        verdict_of("fig6-flatter-profile", [run(10, 0.6), run(100, 0.7), run(1e3, 0.65)]).verdict
+        == CONTRADICTED
+    )
+    # square domains are not Fig. 6
+    assert (
+        verdict_of(
+            "fig6-flatter-profile",
+            [lem(D=0.005, ci=10, profile_fullness=0.6), lem(D=0.005, ci=100, profile_fullness=0.7)],
+        ).verdict
+        == NOT_MEASURED
+    )
+
+
+def test_tolerance_override_changes_verdict():
+    runs = [lem(residual_d0_grid=3e-6)]
+    assert verdict_of("identity-d0", runs).verdict == REPRODUCED
+    assert verdict_of("identity-d0", runs, **{"identity-d0": 1e-7}).verdict == CONTRADICTED
+    with pytest.raises(ValueError, match="unknown claims"):
+        evaluate(runs, tolerances={"no-such-claim": 1.0})
+
+
+def test_markdown_and_records():
+    runs = [lem(residual_d0_grid=3e-9, residual_d0=0.05, ocn_energy_ratio=1.05)]
+    rows = evaluate(runs)
+    md = render_markdown(rows)
+    lines = md.splitlines()
+    assert lines[0] == "| Claim | Paper | Measured | Tolerance | Verdict |"
+    table = [ln for ln in lines if ln.startswith("| **")]
+    assert len(table) == len(REGISTRY)
+    for ln in table:  # five cells each: pipes inside cells are escaped
+        assert ln.replace("\\|", "").count("|") == 6
+    assert "**reproduced**" in md and "**corrected**" in md and "**not measured**" in md
+    recs = rows_to_records(rows)
+    assert [r["id"] for r in recs] == [c.id for c in REGISTRY]
+    assert recs[0]["verdict"] == REPRODUCED and recs[0]["measured_value"] == pytest.approx(3e-9)
+
+
+def test_measure_functions_are_in_module():
+    # every registry entry's measure lives in the claims module (no lambdas hiding values)
+    for c in REGISTRY:
+        assert c.measure.__module__ == cl.__name__

@@ -1,0 +1,86 @@
+"""diagnose_* assemble every block; the dataset round trip is exact; claims read real output."""
+
+import numpy as np
+import pytest
+
+from landvar import io
+from landvar.variational import claims, dual
+from landvar.variational.dataset import dataset_to_diagnostics, diagnostics_to_dataset
+from landvar.variational.diagnose import VARIABLES, diagnose_network, diagnose_steady_state
+from landvar.variational.k0 import solve_poisson
+
+
+def pit_free_surface(ny, nx, seed):
+    rng = np.random.default_rng(seed)
+    i, j = np.meshgrid(np.arange(ny), np.arange(nx), indexing="ij")
+    d = np.minimum.reduce([i, j, ny - 1 - i, nx - 1 - j]).astype(float)
+    return d + 0.9 * rng.random((ny, nx)) * (d > 0)
+
+
+@pytest.fixture(scope="module")
+def eroding():
+    h = pit_free_surface(41, 41, 0)
+    return h, diagnose_steady_state(h, 1.0, 0.5, 1e-3, 0.0, 0.01, n_dual=300, n_random=4)
+
+
+def test_eroding_surface_blocks(eroding):
+    h, d = eroding
+    assert d["kind"] == "lem" and d["ci"] == np.inf and d["length"] == 40.0
+    assert abs(d["residual_dinf"]) < 1e-12  # exact for any surface (notes §3)
+    assert d["sv_fd_max_rel_error"] < 1e-9  # FD vs analytic second variation
+    assert d["sv_along_full"].shape == (4,) and d["sv_random_full"].shape == (4,)
+    assert d["sv_eigenvalues"].shape == (36,)
+    assert 0.0 <= d["dual_frac_increase_nonneutral"] <= 1.0 and d["dual_n_valid"] == 300
+    assert d["area_cells"].size == 39 * 39
+    assert d["profile_h"].shape == (41,)
+    assert set(d) - {"kind"} <= set(VARIABLES)
+    # the continuum D = 0 identity differs from the grid one by the link factor and quadrature
+    assert d["residual_d0"] != d["residual_d0_grid"]
+
+
+def test_dataset_round_trip_through_io(eroding, tmp_path):
+    _, d = eroding
+    path = tmp_path / "diag.nc"
+    io.write_dataset(diagnostics_to_dataset(d), path, kind="diagnostics")
+    back = dataset_to_diagnostics(io.read_dataset(path))
+    assert set(back) == set(d)
+    for key, value in d.items():
+        if isinstance(value, str):
+            assert back[key] == value
+        else:
+            np.testing.assert_array_equal(np.asarray(back[key]), np.asarray(value))
+    with pytest.raises(ValueError, match="VARIABLES"):
+        diagnostics_to_dataset({"unknown_thing": 1.0})
+
+
+def test_k0_run_end_to_end_verdict():
+    # A discrete Poisson steady state diagnosed as a K = 0 LEM run: the claims table must say
+    # "corrected" for the K = 0 functional (paper's minimiser off, corrected one at ε = 0).
+    n = 41
+    h = solve_poisson((n, n), 2.5, 0.005, 0.01)
+    d = diagnose_steady_state(h, 2.5, 0.5, 0.0, 0.005, 0.01)
+    assert d["ci"] == 0.0 and "residual_grid" not in d
+    rows = {r.claim.id: r for r in claims.evaluate([d])}
+    assert rows["k0-functional"].verdict == claims.CORRECTED
+    assert rows["identity-d0"].verdict == claims.NOT_MEASURED
+
+
+def test_network_diagnostics():
+    shape = (30, 30)
+    rec = dual.d8_receivers(pit_free_surface(*shape, 2), 1.0)
+    d = diagnose_network(rec, shape, 0.5, sense="min", n_dual=200)
+    assert d["kind"] == "ocn" and d["sense"] == "min"
+    # OCN areas count every node as 1: the outlets' areas sum to the number of nodes
+    area = dual.network_areas(rec, shape, np.ones(rec.size))
+    assert area[rec < 0].sum() == rec.size
+    assert d["area_cells"].size == 28 * 28
+    with pytest.raises(ValueError, match="sense"):
+        diagnose_network(rec, shape, 0.5, sense="up")
+
+
+def test_validation():
+    h = pit_free_surface(9, 9, 0)
+    with pytest.raises(ValueError, match="K and D"):
+        diagnose_steady_state(h, 1.0, 0.5, 0.0, 0.0, 0.01)
+    with pytest.raises(ValueError, match="2-D"):
+        diagnose_steady_state(h[0], 1.0, 0.5, 1e-3, 0.0, 0.01)
