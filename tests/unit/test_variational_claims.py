@@ -219,21 +219,21 @@ def test_k0_functional():
 
 def test_beta_and_similarity():
     o = [
-        ocn(beta=0.44, area_cells=np.arange(1.0, 500.0), beta_x_lo=10.0, beta_x_hi=50.0),
-        ocn(beta=0.42, area_cells=np.arange(1.0, 500.0), beta_x_lo=10.0, beta_x_hi=50.0),
+        ocn(beta=0.44, area_cells=np.arange(1.0, 500.0), beta_x_min=10.0, beta_x_max=50.0),
+        ocn(beta=0.42, area_cells=np.arange(1.0, 500.0), beta_x_min=10.0, beta_x_max=50.0),
     ]
     row = verdict_of("beta-ocn", o)
     assert row.verdict == REPRODUCED
     assert row.measurement.value == pytest.approx(0.43) and row.measurement.spread == pytest.approx(
         0.01
     )
-    o_far = [ocn(beta=0.5, beta_x_lo=10.0, beta_x_hi=50.0)]
+    o_far = [ocn(beta=0.5, beta_x_min=10.0, beta_x_max=50.0)]
     assert verdict_of("beta-ocn", o_far).verdict == CONTRADICTED
     # maximised OCNs do not count for γ = 0.5
     assert verdict_of("beta-ocn", [ocn(beta=0.43, sense="max")]).verdict == NOT_MEASURED
-    l_close = [lem(beta=0.45, area_cells=np.arange(1.0, 400.0), beta_x_lo=10.0, beta_x_hi=40.0)]
+    l_close = [lem(beta=0.45, area_cells=np.arange(1.0, 400.0), beta_x_min=10.0, beta_x_max=40.0)]
     assert verdict_of("ocn-lem-similarity", o + l_close).verdict == REPRODUCED
-    l_far = [lem(beta=0.60, area_cells=np.arange(1.0, 400.0), beta_x_lo=10.0, beta_x_hi=40.0)]
+    l_far = [lem(beta=0.60, area_cells=np.arange(1.0, 400.0), beta_x_min=10.0, beta_x_max=40.0)]
     row = verdict_of("ocn-lem-similarity", o + l_far)
     assert row.verdict == CONTRADICTED and row.measurement.value == pytest.approx(0.17)
     # LEM runs with diffusion are not compared (CI below the negligible-diffusion limit)

@@ -4,7 +4,11 @@ import numpy as np
 import pytest
 
 from landvar.variational import closed_forms as cf
-from landvar.variational.exceedance import exceedance, fit_exceedance_exponent
+from landvar.variational.exceedance import (
+    default_fit_range,
+    exceedance,
+    fit_exceedance_exponent,
+)
 from landvar.variational.identities import link_factor, route
 from landvar.variational.invariance import invariance_statistics, mean_elevation_statistics
 from landvar.variational.k0 import k0_functionals, solve_poisson
@@ -107,49 +111,59 @@ def exact_power_law(beta, n):
     return ((n - k) / n) ** (-1.0 / beta)
 
 
-def test_fit_recovers_exact_power_law():
+def test_fit_range_rule():
+    assert default_fit_range(100, 100) == (2.0, 98.0)
+    assert default_fit_range(701, 101, dx=2.0) == (4.0, 198.0)
+    with pytest.raises(ValueError, match="too small"):
+        default_fit_range(4, 30)
+
+
+def test_fit_recovers_power_law_of_continuous_sample():
+    # Continuous sample with P exactly v^(−β) at its own points; between them P is constant,
+    # so at the 20 evaluation points P is off by at most one sample's weight (1/n relative to
+    # P ≥ 98^(−β)): β recovered to 1e-3 with n = 2e5 (measured 6e-6 to 6e-5).
     for beta in (0.43, 0.5, 1.0):
-        v = exact_power_law(beta, 20000)
-        fit = fit_exceedance_exponent(v)
-        assert fit.beta == pytest.approx(beta, rel=1e-10)
-        assert fit.x_lo == pytest.approx(10 * v.min())
-        assert fit.x_hi == pytest.approx(v.max() / 10)
-        assert fit.r2 == pytest.approx(1.0, abs=1e-12)
+        fit = fit_exceedance_exponent(exact_power_law(beta, 200000), 2.0, 98.0)
+        assert fit.beta == pytest.approx(beta, abs=1e-3)
+        assert fit.n_points == 20 and fit.r_squared > 0.9999
 
 
 def test_fit_on_integer_areas_with_ties():
-    # Integer areas (OCN node counts) with P(A ≥ k) = round(N k^(−β))/N at every integer
-    # k ≤ 1000, and the remaining mass in one finite-size lump at 10^4 (so the rule's upper cut
-    # x_max/10 falls exactly at k = 1000). The rule reads P only at sample values, so ties and
-    # the staircase cause no bias: β is recovered to the rounding of the counts (1e-4 asserted;
-    # the counts are exact to 0.5/N = 5e-7 in P).
+    # Integer areas (OCN node counts) with P(A ≥ k) = round(N k^(−β))/N at every integer k:
+    # the evaluation points snap to integers where the step function is exact, so β is
+    # recovered to the rounding of the counts (5e-7 in P; 1e-4 asserted, measured 1.5e-7).
     n, beta = 10**6, 0.43
     k = np.arange(1, 1002, dtype=float)
     cum = np.round(n * k ** (-beta)).astype(np.int64)  # N·P(A ≥ k)
     counts = np.append(cum[:-1] - cum[1:], cum[-1])
-    values = np.append(k[:-1], 1e4)
-    sample = np.repeat(values, counts)
-    fit = fit_exceedance_exponent(sample)
-    assert fit.x_lo == 10.0 and fit.x_hi == 1000.0
+    sample = np.repeat(k, counts)
+    fit = fit_exceedance_exponent(sample, 2.0, 98.0)
     assert fit.beta == pytest.approx(beta, abs=1e-4)
+    # without snapping (unit that does not divide the values) the staircase biases β (−0.016)
+    biased = fit_exceedance_exponent(sample, 2.0, 98.0, unit=0.7)
+    assert abs(biased.beta - beta) > 1e-3
 
 
-def test_exceedance_curve_and_narrow_range():
+def test_exceedance_curve_and_errors():
     x, p = exceedance([1, 1, 2, 3, 3, 3])
     np.testing.assert_array_equal(x, [1, 2, 3])
     np.testing.assert_allclose(p, [1.0, 4 / 6, 3 / 6])
-    with pytest.raises(ValueError, match="decades"):
-        fit_exceedance_exponent(np.arange(1.0, 50.0))
+    with pytest.raises(ValueError, match="positive"):
+        exceedance([1.0, -2.0])
+    with pytest.raises(ValueError, match="usable points"):
+        fit_exceedance_exponent([1.0, 1.0, 1.0], 2.0, 98.0)
+    with pytest.raises(ValueError, match="range"):
+        fit_exceedance_exponent([1.0, 2.0], 5.0, 2.0)
 
 
 def test_similarity_statistics():
-    a = exact_power_law(0.43, 20000)
-    b = exact_power_law(0.5, 20000)
-    same = compare_area_distributions(a, a)
+    a = exact_power_law(0.43, 200000)
+    b = exact_power_law(0.5, 200000)
+    same = compare_area_distributions(a, a, 2.0, 98.0)
     assert same["delta_beta"] == 0.0 and same["ks_distance"] == 0.0
-    diff = compare_area_distributions(b, a)
-    assert diff["delta_beta"] == pytest.approx(0.07, abs=1e-9)
-    assert diff["ks_distance"] > 0.05
+    diff = compare_area_distributions(b, a, 2.0, 98.0)
+    assert diff["delta_beta"] == pytest.approx(0.07, abs=2e-3)
+    assert diff["ks_distance"] > 0.02
     assert ks_distance([1.0, 2.0], [3.0, 4.0], 1.0, 4.0) == 1.0
 
 

@@ -446,8 +446,8 @@ def measure_beta(diags: Diagnostics, claim: Claim) -> Measurement:
     lem = _finite(
         [_num(d, "beta") for d in _lem(diags) if _num(d, "m") == 0.5 and _negligible_diffusion(d)]
     )
-    lo = runs[0].get("beta_x_lo")
-    hi = runs[0].get("beta_x_hi")
+    lo = _num(runs[0], "beta_x_min")
+    hi = _num(runs[0], "beta_x_max")
     return Measurement(
         float(b.mean()),
         float(b.std()),
@@ -487,8 +487,8 @@ def measure_similarity(diags: Diagnostics, claim: Claim) -> Measurement:
         parts.append(f"{_m_label(m)}: Δβ = {delta:+.3f} (LEM {bl.mean():.3f}, OCN {bo.mean():.3f})")
         a_l = np.concatenate([_arr(d, "area_cells") for d in lm])
         a_o = np.concatenate([_arr(d, "area_cells") for d in o])
-        lo = max(max(_num(d, "beta_x_lo") for d in lm), max(_num(d, "beta_x_lo") for d in o))
-        hi = min(min(_num(d, "beta_x_hi") for d in lm), min(_num(d, "beta_x_hi") for d in o))
+        lo = max(_num(d, "beta_x_min") for d in lm + o)
+        hi = min(_num(d, "beta_x_max") for d in lm + o)
         if a_l.size and a_o.size and hi > lo:
             notes.append(f"{_m_label(m)}: KS distance {_g(ks_distance(a_l, a_o, lo, hi))}")
     return Measurement(
@@ -721,7 +721,8 @@ REGISTRY: tuple[Claim, ...] = (
         statement="Greedy (feasible) OCNs with γ = 0.5 have P(a ≥ x) ~ x^(−β) with β ≈ 0.43.",
         paper_value="β ≈ 0.43",
         method="γ = 0.5 minimised OCNs: β by the fixed fit rule of landvar.variational.exceedance "
-        "(range [10 a_min, a_max/10], OLS on 10 points per decade); mean ± std over seeds",
+        "(interior nodes, range [2, min(nx, ny) − 2] cells, OLS on 20 log-spaced points); "
+        "mean ± std over seeds",
         tolerance=0.035,
         tolerance_text="|β − 0.43| ≤ 0.035 (half the gap to the near-global-optimum 0.5, so the "
         "two regimes stay distinguishable)",

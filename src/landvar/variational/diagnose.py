@@ -15,7 +15,11 @@ from numpy.typing import ArrayLike
 
 from landvar.variational import dual
 from landvar.variational import second_variation as sv
-from landvar.variational.exceedance import exceedance, fit_exceedance_exponent
+from landvar.variational.exceedance import (
+    default_fit_range,
+    exceedance,
+    fit_exceedance_exponent,
+)
 from landvar.variational.identities import (
     check_exponent,
     continuum_identities,
@@ -105,9 +109,9 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "exceedance_x": (("exceedance_point",), "1", "area in cells"),
     "exceedance_p": (("exceedance_point",), "1", "exceedance probability P(A >= x)"),
     "beta": ((), "1", "fitted exceedance exponent beta"),
-    "beta_stderr": ((), "1", "regression standard error of beta"),
-    "beta_x_lo": ((), "1", "lower end of the fit range [cells]"),
-    "beta_x_hi": ((), "1", "upper end of the fit range [cells]"),
+    "beta_x_min": ((), "1", "lower end of the fit range [cells]"),
+    "beta_x_max": ((), "1", "upper end of the fit range [cells]"),
+    "beta_r_squared": ((), "1", "coefficient of determination of the log-log fit"),
     "symmetry_defect": ((), "1", "||h - symmetrised h|| / ||h||"),
     "profile_y": (("profile_node",), "m", "y coordinate of the mean profile"),
     "profile_h": (("profile_node",), "m", "mean elevation profile across the domain"),
@@ -158,16 +162,19 @@ def _second_variation_block(h, dx, m, K, U, seed, n_along, n_random, n_modes) ->
     return out
 
 
-def _distribution_block(area_cells: np.ndarray) -> dict:
+def _distribution_block(area_cells: np.ndarray, shape: tuple[int, int]) -> dict:
+    """Sorted interior areas [cells], their exceedance curve and β by the fixed rule."""
     out: dict[str, object] = {"area_cells": np.sort(area_cells)}
     x, p = exceedance(area_cells)
     out["exceedance_x"] = x
     out["exceedance_p"] = p
+    lo, hi = default_fit_range(shape[1], shape[0])
     try:
-        fit = fit_exceedance_exponent(area_cells)
-        out.update(beta=fit.beta, beta_stderr=fit.stderr, beta_x_lo=fit.x_lo, beta_x_hi=fit.x_hi)
-    except ValueError:  # too narrow a range (small or unchannelled domains)
-        out.update(beta=math.nan, beta_stderr=math.nan, beta_x_lo=math.nan, beta_x_hi=math.nan)
+        fit = fit_exceedance_exponent(area_cells, lo, hi)
+        out.update(beta=fit.beta, beta_r_squared=fit.r_squared)
+    except ValueError:  # fewer than 3 usable points (tiny or unchannelled domains)
+        out.update(beta=math.nan, beta_r_squared=math.nan)
+    out.update(beta_x_min=lo, beta_x_max=hi)
     return out
 
 
@@ -259,7 +266,7 @@ def diagnose_steady_state(
     }
     grid, routing, a = route(h, dx)
     area_cells = interior(a) / dx  # A / dx^2
-    out.update(_distribution_block(area_cells.ravel()))
+    out.update(_distribution_block(area_cells.ravel(), h.shape))
     out["symmetry_defect"] = symmetry_defect(h)
     y, hbar = mean_profile(h, dx, x_window)
     out["profile_y"], out["profile_h"] = y, hbar
@@ -343,6 +350,6 @@ def diagnose_network(
         "nx": shape[1],
         "seed": int(seed),
     }
-    out.update(_distribution_block(area[rec >= 0]))
+    out.update(_distribution_block(area[rec >= 0], shape))
     out.update(_dual_block(rec, shape, m, seed, n_dual, source=ones, include_outlets=True))
     return out

@@ -1,20 +1,23 @@
 """Exceedance probability ``P(a ≥ x)`` and its power-law exponent, with one fixed fit rule.
 
-Fit rule (automatic, identical for every run, never tuned to a target value):
+The rule is the one the OCN module (issue 4, ``landvar.ocn.stats``) fixed for its benchmark,
+restated here with the same names and contract so that the two can be unified by an import;
+OCN and LEM runs must be fitted identically for the comparison of Fig. 5 to mean anything.
 
-1. The sample is the positive values given (the caller passes interior nodes: every one has
-   at least its own cell, so ``x_min`` is one cell).
-2. The fit range is ``[10 x_min, x_max / 10]``: the first decade is left out because there the
-   lattice dominates (P jumps at whole numbers of cells and D∞ splits flow over neighbours),
-   the last decade below the largest area because the finite domain cuts the distribution
-   off there (the largest basins are bounded by the domain). At least half a decade must
-   remain, else the fit is refused.
-3. ``P`` is read at log-spaced abscissae, 10 per decade, each moved to the smallest sample value
-   ≥ it (so both coordinates are exact points of the empirical curve and duplicates are
-   dropped); ``log10 P = c − β log10 x`` is fitted by ordinary least squares.
+1. The sample is the area of every **interior** node (outlets hold basin totals), in cells
+   (``A / dx²``; OCN node counts are the same unit) or as ``a`` [m] with ``dx`` as unit.
+2. ``P(x) = #{values ≥ x} / n``.
+3. The fit range is ``[2, min(nx, ny) − 2]`` cells (:func:`default_fit_range`): from just
+   above the single-cell sources (the lattice cut-off) to the interior side length, below the
+   finite-size cut-off. It depends only on the lattice, never on the data, and is the same for
+   an OCN and a LEM run on the same lattice.
+4. P is read at 20 log-spaced points of the range; when every value is an integer multiple of
+   ``unit`` (node counts), the points are moved up to the next multiple, where the empirical
+   step function is exact.
+5. Ordinary least squares of ``log10 P`` on ``log10 x``; ``β = −slope``.
 
-The slope's standard error from the regression is reported but the points of an empirical
-exceedance curve are not independent, so the spread over seeds is the honest uncertainty.
+The points of one empirical curve are not independent, so no regression error is reported: the
+spread over seeds is the uncertainty. Nothing here is tuned towards the literature's 0.43.
 """
 
 from __future__ import annotations
@@ -24,93 +27,97 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-#: Decades left out at each end of the range (see the module docstring).
-LOWER_DECADES = 1.0
-UPPER_DECADES = 1.0
-POINTS_PER_DECADE = 10
-MIN_RANGE_DECADES = 0.5
+#: Number of log-spaced evaluation points of the fit.
+FIT_POINTS = 20
 
 
 def _sample(values: ArrayLike) -> NDArray[np.float64]:
     v = np.asarray(values, dtype=float).ravel()
-    if v.size == 0 or not np.all(np.isfinite(v)):
-        raise ValueError("values must be a non-empty finite array")
-    v = v[v > 0.0]
-    if v.size == 0:
-        raise ValueError("values must contain positive entries")
+    if v.size == 0 or not np.all(np.isfinite(v)) or np.any(v <= 0.0):
+        raise ValueError("values must be a non-empty array of finite positive numbers")
     return np.sort(v)
 
 
 def exceedance(values: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    """Distinct positive values x and ``P(a ≥ x)`` (empirical, ties counted once).
-
-    Returns ``(x, P)`` with x ascending and ``P[0] = 1``.
-    """
+    """Distinct values x (ascending) and the empirical ``P(a ≥ x)`` (``P[0] = 1``)."""
     v = _sample(values)
     x, first = np.unique(v, return_index=True)
     return x, (v.size - first) / v.size
 
 
+def exceedance_at(values: ArrayLike, x: ArrayLike) -> NDArray[np.float64]:
+    """Empirical ``P(a ≥ x)`` at the given abscissae."""
+    v = _sample(values)
+    return (v.size - np.searchsorted(v, np.asarray(x, dtype=float), side="left")) / v.size
+
+
+def default_fit_range(nx: int, ny: int, dx: float = 1.0) -> tuple[float, float]:
+    """``(2 dx, (min(nx, ny) − 2) dx)``: the fit range of the module docstring."""
+    side = min(int(nx), int(ny)) - 2
+    if side <= 2:
+        raise ValueError(f"lattice {nx} x {ny} is too small for an exceedance fit")
+    return 2.0 * dx, side * dx
+
+
 @dataclass(frozen=True)
 class ExceedanceFit:
-    """Power-law fit ``P(a ≥ x) ≈ C x^(−β)`` over ``[x_lo, x_hi]``."""
+    """Power-law fit ``P(a ≥ x) ≈ 10^intercept · x^(−β)`` over ``[x_min, x_max]``."""
 
     beta: float
-    intercept: float  # log10 C
-    stderr: float
-    x_lo: float
-    x_hi: float
+    x_min: float
+    x_max: float
     n_points: int
-    r2: float
+    intercept: float
+    r_squared: float
 
 
-def fit_exceedance_exponent(values: ArrayLike) -> ExceedanceFit:
-    """Fit β by the fixed rule of the module docstring.
+def fit_exceedance_exponent(
+    values: ArrayLike, x_min: float, x_max: float, unit: float = 1.0
+) -> ExceedanceFit:
+    """Fit β by the fixed procedure of the module docstring.
 
     Parameters
     ----------
     values : array_like
-        Areas (any unit: the rule is scale-free), e.g. a of interior nodes [m] or OCN node counts.
+        Positive sample (interior-node areas in cells, or a [m]).
+    x_min, x_max : float
+        Fit range, normally :func:`default_fit_range`.
+    unit : float
+        Quantum of discrete samples (1 cell, or dx for a = A/dx) used to snap the points.
 
     Raises
     ------
     ValueError
-        If fewer than ``MIN_RANGE_DECADES`` remain between the cuts, or fewer than 3 points.
+        Empty or non-positive sample, a range not ``0 < x_min < x_max``, or fewer than 3
+        usable points.
     """
     v = _sample(values)
-    x_lo = v[0] * 10.0**LOWER_DECADES
-    x_hi = v[-1] / 10.0**UPPER_DECADES
-    if x_hi <= x_lo or np.log10(x_hi / x_lo) < MIN_RANGE_DECADES:
-        raise ValueError(
-            f"the sample spans {np.log10(v[-1] / v[0]):.2f} decades; the fit needs "
-            f"{LOWER_DECADES + UPPER_DECADES + MIN_RANGE_DECADES:.1f}"
-        )
-    n = int(np.floor(np.log10(x_hi / x_lo) * POINTS_PER_DECADE + 1e-9)) + 1
-    targets = x_lo * 10.0 ** (np.arange(n) / POINTS_PER_DECADE)
-    idx = np.unique(np.searchsorted(v, targets, side="left"))
-    idx = idx[idx < v.size]
-    xs = v[idx]
-    keep = xs <= x_hi
-    idx, xs = idx[keep], xs[keep]
-    # P(a >= v[k]) with ties: index of the first occurrence of the value
-    first = np.searchsorted(v, xs, side="left")
-    ps = (v.size - first) / v.size
-    if xs.size < 3:
-        raise ValueError("fewer than 3 distinct points in the fit range")
-    lx, lp = np.log10(xs), np.log10(ps)
+    if not (0.0 < x_min < x_max) or not np.isfinite(x_max):
+        raise ValueError(f"fit range must satisfy 0 < x_min < x_max, got ({x_min}, {x_max})")
+    if not unit > 0.0:
+        raise ValueError(f"unit must be > 0, got {unit}")
+    x = np.geomspace(x_min, x_max, FIT_POINTS)
+    q = v / unit
+    if np.all(q == np.round(q)):
+        # the step function is exact at multiples of the unit; the slack absorbs geomspace's
+        # rounding at the range ends (e.g. 2.0000000000000004)
+        x = np.unique(np.ceil(x / unit - 1e-9)) * unit
+    p = exceedance_at(v, x)
+    keep = p > 0.0
+    x, p = x[keep], p[keep]
+    if x.size < 3:
+        raise ValueError(f"only {x.size} usable points in the fit range ({x_min}, {x_max})")
+    lx, lp = np.log10(x), np.log10(p)
     A = np.vstack([np.ones_like(lx), lx]).T
-    coef, res, _, _ = np.linalg.lstsq(A, lp, rcond=None)
-    pred = A @ coef
-    ss_res = float(np.sum((lp - pred) ** 2))
+    (intercept, slope), *_ = np.linalg.lstsq(A, lp, rcond=None)
+    resid = lp - (intercept + slope * lx)
     ss_tot = float(np.sum((lp - lp.mean()) ** 2))
-    dof = max(xs.size - 2, 1)
-    stderr = float(np.sqrt(ss_res / dof / np.sum((lx - lx.mean()) ** 2)))
+    r2 = 1.0 - float(np.sum(resid**2)) / ss_tot if ss_tot > 0 else 1.0
     return ExceedanceFit(
-        beta=float(-coef[1]),
-        intercept=float(coef[0]),
-        stderr=stderr,
-        x_lo=float(x_lo),
-        x_hi=float(x_hi),
-        n_points=int(xs.size),
-        r2=1.0 - ss_res / ss_tot if ss_tot > 0 else float("nan"),
+        beta=float(-slope),
+        x_min=float(x_min),
+        x_max=float(x_max),
+        n_points=int(x.size),
+        intercept=float(intercept),
+        r_squared=r2,
     )
