@@ -143,17 +143,18 @@ def test_identity_general_forms():
             ci=100.0,
             residual_grid=2e-8,
             residual_dh=3e-3,
-            residual_boundary_grid=0.35,
+            boundary_mismatch=1.4,
+            residual_boundary_grid=0.06,
             residual_functional_G=3e-3,
         )
     ]
     assert verdict_of("identity-general-dh", runs).verdict == REPRODUCED
     row = verdict_of("identity-general-boundary", runs)
-    assert row.verdict == CORRECTED and row.measurement.value == pytest.approx(0.35)
+    assert row.verdict == CORRECTED and row.measurement.value == pytest.approx(1.4)
     runs[0]["residual_grid"] = 1e-2  # not a steady state: both fail
     assert verdict_of("identity-general-dh", runs).verdict == CONTRADICTED
     assert verdict_of("identity-general-boundary", runs).verdict == CONTRADICTED
-    runs = [lem(D=0.005, ci=1e5, residual_grid=1e-8, residual_boundary_grid=1e-3)]
+    runs = [lem(D=0.005, ci=1e5, m=1.0, residual_grid=1e-8, boundary_mismatch=0.01)]
     assert verdict_of("identity-general-boundary", runs).verdict == REPRODUCED
 
 

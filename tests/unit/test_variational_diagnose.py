@@ -78,6 +78,18 @@ def test_network_diagnostics():
         diagnose_network(rec, shape, 0.5, sense="up")
 
 
+def test_m1_has_no_second_variation_and_mean_F_identity():
+    # m = 1: J2 is constant, so no second-variation block; the grid identity's residual on this
+    # (non-steady) surface equals its prediction from the steady-state residual
+    h = pit_free_surface(21, 21, 3)
+    d = diagnose_steady_state(h, 1.0, 1.0, 1e-3, 0.0, 0.01, n_dual=100)
+    assert "sv_along_full" not in d and "j2" not in d
+    assert d["residual_grid"] == pytest.approx(d["residual_predicted"], abs=1e-12)
+    # every reroute is neutral for m = 1 (Σ A^0 counts nodes)
+    assert d["dual_frac_increase"] == 0.0 and d["dual_frac_decrease"] == 0.0
+    assert np.isnan(d["dual_frac_increase_nonneutral"])
+
+
 def test_validation():
     h = pit_free_surface(9, 9, 0)
     with pytest.raises(ValueError, match="K and D"):

@@ -51,6 +51,17 @@ def test_discrete_green_identity_is_exact(shape):
     assert abs(lhs - rhs) <= 1e-12 * scale
 
 
+def test_boundary_flux_orders():
+    # order 2 is exact for quadratics, order 1 is not (error dx·h''/2 per unit boundary)
+    y = np.linspace(0.0, 2.0, 21)
+    h = y * (2.0 - y)  # h'(0) = 2, h'(2) = −2: outward derivatives −2 and −2
+    f = np.ones_like(y)
+    assert lat.boundary_flux(f, h, 0.1, order=2) == pytest.approx(-4.0, rel=1e-12)
+    assert lat.boundary_flux(f, h, 0.1, order=1) == pytest.approx(-4.0 + 2 * 0.1, rel=1e-12)
+    with pytest.raises(ValueError, match="order"):
+        lat.boundary_flux(f, h, 0.1, order=3)
+
+
 def test_field_validation_names_parameter():
     with pytest.raises(ValueError, match="elevation"):
         lat.as_field(np.zeros((2, 5)))

@@ -266,28 +266,26 @@ def measure_identity_dh(diags: Diagnostics, claim: Claim) -> Measurement:
 
 
 def measure_identity_boundary(diags: Diagnostics, claim: Claim) -> Measurement:
-    runs = [
-        d for d in _lem(diags) if _diffusive(d) and np.isfinite(_num(d, "residual_boundary_grid"))
-    ]
+    runs = [d for d in _lem(diags) if _diffusive(d) and np.isfinite(_num(d, "boundary_mismatch"))]
     if not runs:
         return _none("no steady states with K > 0 and D > 0")
-    gap = np.array([_num(d, "residual_boundary_grid") for d in runs])
-    worst = float(np.max(np.abs(gap)))
+    mis = np.array([_num(d, "boundary_mismatch") for d in runs])
+    k = int(np.argmax(mis))
+    gap = _max_abs(runs, "residual_boundary_grid")
     dh = _max_abs(runs, "residual_grid")
     jg = _max_abs(runs, "residual_functional_G")
-    cis = [_num(d, "ci") for d in runs]
-    k = int(np.argmax(np.abs(gap)))
     return Measurement(
-        worst,
-        None,
+        float(mis[k]),
+        float(mis.std()),
         len(runs),
-        worst <= claim.tolerance,
+        bool(mis.max() <= claim.tolerance),
         bool(dh <= claim.corrected_tolerance),
-        f"|∫h − (U/K)∫a^(1−m) − (D/K)∮a^(1−m)∂h/∂n| / ∫h up to {_g(worst)} "
-        f"(CI = {_g(cis[k])}, m = {_g(_num(runs[k], 'm'))}; {len(runs)} run(s))",
-        f"Δh form holds to {_e(dh)}; the boundary form equals J_G = ∫h − "
-        f"(D/K)∫hΔa^(1−m) with ∫hΔa^(1−m) summed by parts (|residual| ≤ {_g(jg)}, "
-        "the continuum Δh form's discretisation error)",
+        f"|(D/K)∮a^(1−m)∂h/∂n − (D/K)∫a^(1−m)Δh| / max(both) up to {_g(float(mis[k]))} "
+        f"(CI = {_g(_num(runs[k], 'ci'))}, m = {_g(_num(runs[k], 'm'))}; {len(runs)} run(s)); "
+        f"so ∫h misses the boundary form by up to {_g(gap)} of ∫h",
+        f"Δh form holds to {_e(dh)}; the boundary form equals J_G = ∫h − (D/K)∫hΔa^(1−m) with "
+        f"∫hΔa^(1−m) summed by parts (|residual| ≤ {_g(jg)}, the continuum Δh form's "
+        "discretisation error)",
     )
 
 
@@ -329,6 +327,8 @@ def measure_sv_along(diags: Diagnostics, claim: Claim) -> Measurement:
         float(np.max(np.abs(_arr(d, "sv_along_paper") / _arr(d, "sv_along_full") - 1.0)))
         for d in runs
     )
+    cross = np.concatenate([_arr(d, "sv_along_cross_fraction") for d in runs])
+    cross_txt = f"{_g(cross.min())}–{_g(cross.max())}" if cross.size else "n/a"
     return Measurement(
         frac,
         None,
@@ -338,7 +338,10 @@ def measure_sv_along(diags: Diagnostics, claim: Claim) -> Measurement:
         f"{good}/{total} along-flow variations (g = φ(h)) have the sign of 1 − m "
         f"({len(runs)} run(s))",
         f"FD curvature vs full analytic formula: max rel. diff {_e(_fd_agreement(runs))}; "
-        f"paper's eq. 2nd_var_D0 vs full, along-flow: max rel. diff {_e(paper_dev)}",
+        f"paper's eq. 2nd_var_D0 vs full, along-flow: max rel. diff {_e(paper_dev)} — on the "
+        f"lattice φ(h) is along the flow only up to a cross-flow fraction {cross_txt} of its "
+        "weighted gradient (cell gradients of a rough surface), which the paper's formula "
+        "mis-weights",
     )
 
 
@@ -643,13 +646,15 @@ REGISTRY: tuple[Claim, ...] = (
         id="identity-general-boundary",
         where="§6 (eqs. functional_G, functional_G_C_2)",
         statement="At a steady state the objective is (U/K)∫a^(1−m) + (D/K)∮a^(1−m)∂h/∂n: the "
-        "D = 0 objective plus a boundary flux.",
-        paper_value="equality (with ∫h)",
-        method="steady states with K > 0, D > 0: relative gap between Σcell_area·h and "
-        "(U/K)dx²ΣFa^(1−m) + (D/K)∮a^(1−m)∂h/∂n (one-sided boundary derivative)",
-        tolerance=1e-2,
-        tolerance_text="|gap| ≤ 1e-2 (the boundary form's own discretisation error is ≤ 2e-3 "
-        "on a 200-node stripe, measured in the tests)",
+        "D = 0 objective plus a boundary flux in place of the interior diffusion term.",
+        paper_value="(D/K)∮a^(1−m)∂h/∂n = (D/K)∫a^(1−m)Δh",
+        method="steady states with K > 0, D > 0: mismatch |B − D_F| / max(|B|, |D_F|) of the "
+        "boundary flux B (edge-node a, second-order one-sided derivative) and the exact grid "
+        "diffusion term D_F = (D dx²/K)ΣFa^(1−m)Δ₅h",
+        tolerance=0.1,
+        tolerance_text="mismatch ≤ 0.1 (covers the O(dx) error of the edge-node a and the "
+        "boundary derivative, ≤ 1 % on 100-node stripes; the stripe's analytic mismatch is "
+        "0.6–1.8 for m = 0.5 and 1.5, CI = 10…1e4)",
         corrected_statement="∫h = (U/K)∫a^(1−m) + (D/K)∫a^(1−m)Δh (notes §5); the boundary "
         "form equals J_G = ∫h − (D/K)∫hΔa^(1−m) only with ∫hΔa^(1−m) summed by parts — "
         "pointwise it diverges at divides (notes §6.3)",

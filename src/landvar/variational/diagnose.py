@@ -49,12 +49,13 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "sum_slope_link": ((), "m3", "dx^2 sum a s F"),
     "uplift_term_grid": ((), "m3", "(dx^2/K) sum F a^(1-m) U"),
     "diffusion_term_grid": ((), "m3", "(D dx^2/K) sum F a^(1-m) Laplacian(h)"),
-    "boundary_term": ((), "m3", "(D/K) boundary integral of a^(1-m) dh/dn"),
+    "boundary_term_grid": ((), "m3", "(D/K) boundary integral of a^(1-m) dh/dn, 2nd order"),
     "residual_dinf": ((), "1", "relative residual of sum cell_area h = sum A dh"),
     "residual_link": ((), "1", "relative residual of sum A dh = dx^2 sum a s F"),
     "residual_d0_grid": ((), "1", "relative residual of sum cell_area h = uplift_term_grid"),
     "residual_grid": ((), "1", "relative residual of the exact grid identity (uplift + diffusion)"),
     "residual_boundary_grid": ((), "1", "relative gap sum cell_area h vs uplift + boundary term"),
+    "boundary_mismatch": ((), "1", "|boundary - diffusion term| / max of both"),
     "residual_predicted": ((), "1", "identity residual predicted from the steady-state residual"),
     "steady_residual": ((), "1", "max |U + D Lap h - K a^m s| / U"),
     "mean_F": ((), "1", "mean link factor F of the interior nodes"),
@@ -66,6 +67,7 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "int_h": ((), "m3", "integral of h (trapezoid)"),
     "uplift_term": ((), "m3", "(U/K) integral of a^(1-m) (trapezoid)"),
     "diffusion_term": ((), "m3", "(D/K) integral of a^(1-m) Laplacian(h)"),
+    "boundary_term": ((), "m3", "(D/K) boundary integral of a^(1-m) dh/dn, 1st order"),
     "weak_term": ((), "m3", "(D/K) integral of h Laplacian(a^(1-m)) (summed by parts)"),
     "functional_G": ((), "m3", "paper's J_G = int h - weak_term"),
     "residual_d0": ((), "1", "relative residual of int h = (U/K) int a^(1-m)"),
@@ -228,7 +230,8 @@ def diagnose_steady_state(
     x_window : (x0, x1), optional
         x-range [m] of the mean profile (default all interior columns).
     second_variation : bool
-        Compute the second-variation block (skip it to save time on large runs).
+        Compute the second-variation block (skip it to save time on large runs). It is never
+        computed for m = 1, where J2 is the constant (U/K)·area and δ²J2 ≡ 0.
 
     Returns
     -------
@@ -298,7 +301,7 @@ def diagnose_steady_state(
     out["ocn_energy_ratio"] = gi["sum_cell_h"] / (
         U / K * dx**2 * float(np.sum(interior(a) ** (1.0 - m)))
     )
-    if second_variation:
+    if second_variation and m != 1.0:  # m = 1: p = 0, J2 = (U/K)·area, δ²J2 ≡ 0
         out.update(_second_variation_block(h, dx, m, K, U, seed, n_along, n_random, n_modes))
     try:
         receivers = dual.d8_receivers(h, dx)

@@ -206,11 +206,14 @@ def grid_identities(
         ``sum_cell_h`` = Σ cell_area·h [m³]; ``sum_area_drop`` = Σ A Δh [m³];
         ``sum_slope_link`` = dx² Σ a s F [m³]; ``uplift_term_grid`` =
         (dx²/K) Σ F a^(1−m) U [m³]; ``diffusion_term_grid`` = (D dx²/K) Σ F a^(1−m) Δ₅h [m³];
-        ``boundary_term`` = (D/K) ∮ a^(1−m) ∂h/∂n [m³] (the paper's boundary flux, edge-node a);
+        ``boundary_term_grid`` = (D/K) ∮ a^(1−m) ∂h/∂n [m³] (the paper's boundary flux with the
+        edge nodes' a and the second-order one-sided derivative);
         relative residuals ``residual_dinf`` (Σcell h vs Σ A Δh), ``residual_link``
         (Σ A Δh vs dx² Σ a s F), ``residual_d0_grid`` (vs the uplift term only),
         ``residual_grid`` (vs uplift + diffusion), ``residual_boundary_grid`` (vs uplift +
-        boundary), ``residual_predicted`` = −(dx²/K) Σ F a^(1−m) R / Σcell h (equals
+        boundary), ``boundary_mismatch`` = |boundary − diffusion| / max(|boundary|, |diffusion|)
+        (the paper's claim that the boundary flux replaces the interior diffusion term; NaN for
+        D = 0), ``residual_predicted`` = −(dx²/K) Σ F a^(1−m) R / Σcell h (equals
         ``residual_grid``); ``steady_residual`` = max|R| / max U with
         ``R = U + D Δ₅h − K a^m s``; ``mean_F``; ``mean_h_interior`` = Σ h / N_interior [m];
         ``mean_h_trapezoid`` = Σ h / ((nx−1)(ny−1)) [m]; ``n_pits`` of the routing.
@@ -246,7 +249,8 @@ def grid_identities(
     uplift = dx**2 / K * float(np.sum(Fi * fi * ui))
     diffusion = D * dx**2 / K * float(np.sum(Fi * fi * lap))
     f_all, _ = area_power(a, m)
-    boundary = D / K * boundary_flux(f_all, h, dx)
+    boundary = D / K * boundary_flux(f_all, h, dx, order=2)
+    both = max(abs(boundary), abs(diffusion))
     predicted = -(dx**2) / K * float(np.sum(Fi * fi * R))
     return {
         "sum_cell_h": sum_cell_h,
@@ -254,12 +258,13 @@ def grid_identities(
         "sum_slope_link": sum_slope_link,
         "uplift_term_grid": uplift,
         "diffusion_term_grid": diffusion,
-        "boundary_term": boundary,
+        "boundary_term_grid": boundary,
         "residual_dinf": (sum_cell_h - sum_area_drop) / sum_cell_h,
         "residual_link": (sum_area_drop - sum_slope_link) / sum_cell_h,
         "residual_d0_grid": (sum_cell_h - uplift) / sum_cell_h,
         "residual_grid": (sum_cell_h - uplift - diffusion) / sum_cell_h,
         "residual_boundary_grid": (sum_cell_h - uplift - boundary) / sum_cell_h,
+        "boundary_mismatch": abs(boundary - diffusion) / both if both > 0 else float("nan"),
         "residual_predicted": predicted / sum_cell_h,
         "steady_residual": float(np.max(np.abs(R)) / np.max(ui)),
         "mean_F": float(np.mean(Fi)),

@@ -108,21 +108,29 @@ def laplacian_interior(h: NDArray, dx: float) -> NDArray[np.float64]:
     return out / dx**2
 
 
-def boundary_flux(f: NDArray, h: NDArray, dx: float) -> float:
-    """``∮ f ∂h/∂n`` with the one-sided outward normal derivative ``(h_b − h_in)/dx``.
+def boundary_flux(f: NDArray, h: NDArray, dx: float, order: int = 1) -> float:
+    """``∮ f ∂h/∂n`` with a one-sided outward normal derivative at the boundary nodes.
 
-    Each boundary face (first/last node along an axis) contributes
-    ``Σ_face w_face f_b (h_b − h_in)/dx`` where ``h_in`` is the next node inwards along the
-    normal and ``w_face`` the trapezoid weights along the face (1 in 1-D, ``dx`` with halved
-    corners in 2-D). Units: [f · h / m · m^(d-1)].
+    ``order = 1``: ``(h_b − h_1)/dx`` — the derivative that makes the discrete Green identity
+    exact. ``order = 2``: ``(3 h_b − 4 h_1 + h_2)/(2 dx)``, second order for smooth h. ``h_1``,
+    ``h_2`` are the next nodes inwards along the normal. Each face contributes
+    ``Σ_face w_face f_b ∂h/∂n`` with ``w_face`` the trapezoid weights along the face (1 in 1-D,
+    ``dx`` with halved corners in 2-D). Units: [f · h / m · m^(d-1)].
     """
+    if order not in (1, 2):
+        raise ValueError(f"order must be 1 or 2, got {order!r}")
     total = 0.0
     for axis in range(h.ndim):
         other = tuple(n for k, n in enumerate(h.shape) if k != axis)
         w_face = trapezoid_weights(other, dx) if other else np.ones(())
-        for b, inner in ((0, 1), (-1, -2)):
+        for b, step in ((0, 1), (-1, -1)):
             fb = np.take(f, b, axis=axis)
-            dn = (np.take(h, b, axis=axis) - np.take(h, inner, axis=axis)) / dx
+            hb = np.take(h, b, axis=axis)
+            h1 = np.take(h, b + step, axis=axis)
+            if order == 1:
+                dn = (hb - h1) / dx
+            else:
+                dn = (3.0 * hb - 4.0 * h1 + np.take(h, b + 2 * step, axis=axis)) / (2.0 * dx)
             total += float(np.sum(w_face * fb * dn))
     return total
 
