@@ -69,7 +69,9 @@ def test_network_diagnostics():
     shape = (30, 30)
     rec = dual.d8_receivers(pit_free_surface(*shape, 2), 1.0)
     d = diagnose_network(rec, shape, 0.5, sense="min", n_dual=200)
-    assert d["kind"] == "ocn" and d["sense"] == "min"
+    assert d["kind"] == "ocn" and d["sense"] == "min" and d["m"] == 0.5
+    # γ = 1.5 (m = −0.5, Fig. 3a) is a valid OCN exponent
+    assert diagnose_network(rec, shape, 1.5, n_dual=50)["m"] == -0.5
     # OCN areas count every node as 1: the outlets' areas sum to the number of nodes
     area = dual.network_areas(rec, shape, np.ones(rec.size))
     assert area[rec < 0].sum() == rec.size

@@ -33,7 +33,8 @@ from landvar.variational.morphology import mean_profile, profile_fullness, symme
 #: name -> (dims, units, long_name) of every entry the diagnose functions can return.
 VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     # parameters
-    "m": ((), "1", "erosion exponent m"),
+    "m": ((), "1", "erosion exponent m (1 - gamma for OCNs)"),
+    "gamma": ((), "1", "OCN exponent gamma of sum A^gamma"),
     "K": ((), "m^(1-m) yr-1", "erodibility K"),
     "D": ((), "m2 yr-1", "diffusivity D"),
     "U": ((), "m yr-1", "uplift rate U"),
@@ -315,7 +316,7 @@ def diagnose_steady_state(
 def diagnose_network(
     receivers: ArrayLike,
     shape: tuple[int, int],
-    m: float,
+    gamma: float,
     *,
     sense: str = "min",
     seed: int = 0,
@@ -324,8 +325,8 @@ def diagnose_network(
     """Diagnostics of one OCN: area distribution, exponent and the dual test.
 
     Areas are node counts with every node counting 1 (the authors' OCN). The exceedance uses
-    the routed (interior) nodes, as for LEM runs; the dual test sums ``A^(1−m)`` over all
-    nodes including outlets, the OCN's own energy.
+    the routed (interior) nodes, as for LEM runs; the dual test sums ``A^γ`` over all nodes
+    including outlets, the OCN's own energy.
 
     Parameters
     ----------
@@ -333,26 +334,32 @@ def diagnose_network(
         Flat receiver index of every node, -1 on outlets.
     shape : (ny, nx)
         Lattice shape.
-    m : float
-        ``1 − γ`` of the OCN's exponent γ.
+    gamma : float
+        The OCN's exponent γ (any real); recorded with ``m = 1 − γ``, the LEM exponent it
+        corresponds to.
     sense : {"min", "max"}
         Whether the OCN was minimised or maximised (recorded, used by the claims).
+    seed, n_dual : int
+        Seed and number of valid reroutes of the dual test.
     """
     if sense not in ("min", "max"):
         raise ValueError(f"sense must be 'min' or 'max', got {sense!r}")
-    m = check_exponent(m)
+    gamma = check_real(gamma, "gamma")
     shape = (int(shape[0]), int(shape[1]))
     rec = np.asarray(receivers).ravel()
     ones = np.ones(rec.size)
     area = dual.network_areas(rec, shape, ones)
     out: dict[str, object] = {
         "kind": "ocn",
-        "m": m,
+        "gamma": gamma,
+        "m": 1.0 - gamma,
         "sense": sense,
         "ny": shape[0],
         "nx": shape[1],
         "seed": int(seed),
     }
     out.update(_distribution_block(area[rec >= 0], shape))
-    out.update(_dual_block(rec, shape, m, seed, n_dual, source=ones, include_outlets=True))
+    out.update(
+        _dual_block(rec, shape, 1.0 - gamma, seed, n_dual, source=ones, include_outlets=True)
+    )
     return out

@@ -112,7 +112,8 @@ def dual_test(
     shape : (ny, nx)
         Lattice shape.
     m : float
-        Erosion exponent (> 0); the exponent of the sum is γ = 1 − m.
+        Erosion exponent; the exponent of the sum is γ = 1 − m (any real: OCNs with γ > 1,
+        i.e. m < 0, are allowed).
     n_trials : int
         Number of *valid* reroutes to sample (loop-closing and crossing moves are rejected
         and not counted).
@@ -135,7 +136,7 @@ def dual_test(
     """
     shape = (int(shape[0]), int(shape[1]))
     rec = _as_receivers(receivers, shape)
-    m = check_real(m, "m", positive=True)
+    m = check_real(m, "m")
     if not isinstance(n_trials, int) or n_trials < 1:
         raise ValueError(f"n_trials must be a positive integer, got {n_trials!r}")
     if isinstance(seed, bool) or not isinstance(seed, int | np.integer):
@@ -217,7 +218,7 @@ def network_energy(
     """``E = Σ A^(1−m)`` of a network (the quantity :func:`dual_test` perturbs)."""
     shape = (int(shape[0]), int(shape[1]))
     rec = _as_receivers(receivers, shape)
-    m = check_real(m, "m", positive=True)
+    m = check_real(m, "m")
     area = network_areas(rec, shape, source)
     in_sum = np.ones(rec.size, dtype=bool) if include_outlets else rec >= 0
     return float(np.sum(_terms(area[in_sum], 1.0 - m)))
