@@ -23,7 +23,10 @@ as ``|G|^p expm1((p/2) log1p(t))``, ``t = (2ε G·γ + ε²|γ|²)/|G|²``, whic
 only cells where γ ≠ 0 enter (the others cancel exactly). The step is
 ``ε = η min_c |G_c|/|γ_c|`` so that no cell's gradient changes by more than a fraction η; with
 Richardson extrapolation over (ε, 2ε) the truncation error is O(η⁴) and the round-off
-O(1e-16/η). The default η = 1e-3 balances them at ~1e-12 relative.
+O(1e-16/η). Measured on the closed-form disc (benchmarks/check_variational.py): relative error
+6e-8, 6e-12, 9e-14, 2e-12 at η = 1e-2, 1e-3, 1e-4, 1e-5 (plain central differences: 3.6e-4,
+3.6e-6, 3.6e-8, 3.6e-10). The default η = 1e-3 sits where truncation still dominates, so the
+error estimate |Richardson − central| is meaningful, eight orders below the 1e-4 bar.
 """
 
 from __future__ import annotations
