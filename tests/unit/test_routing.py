@@ -18,6 +18,7 @@ from landvar.routing import (
     contributing_area,
     route_dinf,
     specific_catchment_area,
+    upstream_fraction,
 )
 
 ROUNDOFF = 1e-12
@@ -362,3 +363,21 @@ def test_route_dinf_rejects_mismatched_grid() -> None:
     routing = route_dinf(np.zeros((5, 5)), RasterGrid(5, 5, 1.0))
     with pytest.raises(ValueError, match="source"):
         accumulate(routing, np.zeros((4, 4)))
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_upstream_fraction_integrates_to_the_area_through_a_node(seed: int) -> None:
+    """sum_i cell_area_i f_i(j) = A_j exactly: both count the area whose flow passes node j."""
+    rng = np.random.default_rng(50 + seed)
+    z = _pit_free_surface(rng, 15, 18)
+    grid = RasterGrid(15, 18, 1.0)
+    routing = route_dinf(z, grid)
+    area = accumulate(routing, grid.cell_area)
+    for flat in rng.choice(np.nonzero(~grid.is_outlet.ravel())[0], size=5, replace=False):
+        target = np.zeros(grid.shape, dtype=bool)
+        target.flat[flat] = True
+        frac = upstream_fraction(routing, target)
+        assert frac.min() >= 0.0 and frac.max() <= 1.0 + 1e-15
+        assert abs((grid.cell_area * frac).sum() - area.flat[flat]) <= ROUNDOFF * area.flat[flat]
+    everything = upstream_fraction(routing, grid.is_outlet.copy())
+    np.testing.assert_allclose(everything, 1.0, rtol=1e-13)

@@ -14,6 +14,7 @@ from landvar.routing.dinf import (
     contributing_area,
     route_dinf,
     specific_catchment_area,
+    upstream_fraction,
 )
 
 __all__ = [
@@ -22,4 +23,5 @@ __all__ = [
     "contributing_area",
     "route_dinf",
     "specific_catchment_area",
+    "upstream_fraction",
 ]

@@ -334,3 +334,27 @@ def priority_flood_epsilon(z, ny, nx):
             size = _heap_push(hz, hs, hi, size, out[j], seq, j)
             seq += 1
     return out, raised
+
+
+@njit(cache=True)
+def upstream_fraction_kernel(order, receivers, proportions, target):
+    """Fraction of each node's flow that passes through a node of ``target`` (1 on target).
+
+    Visits receivers before donors (reverse topological order): f_i = sum_k P_ik f_k.
+    """
+    n = order.size
+    width = receivers.shape[1]
+    out = np.zeros(target.size, dtype=np.float64)
+    for idx in range(n - 1, -1, -1):
+        i = order[idx]
+        if target[i]:
+            out[i] = 1.0
+            continue
+        s = 0.0
+        for k in range(width):
+            j = receivers[i, k]
+            if j < 0:
+                break
+            s += proportions[i, k] * out[j]
+        out[i] = s
+    return out

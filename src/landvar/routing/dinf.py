@@ -216,6 +216,33 @@ def accumulate(routing: FlowRouting, source: ArrayLike) -> NDArray[np.float64]:
     return out.reshape(src.shape)
 
 
+def upstream_fraction(routing: FlowRouting, target: ArrayLike) -> NDArray[np.float64]:
+    """Fraction of each node's flow that passes through the ``target`` nodes (D-infinity).
+
+    ``sum(cell_area * upstream_fraction(routing, target))`` is the area draining through the
+    target, e.g. the catchment of one contour segment.
+
+    Parameters
+    ----------
+    routing : FlowRouting
+        Result of :func:`route_dinf`.
+    target : bool array_like, shape (ny, nx)
+        Nodes whose catchment is wanted.
+
+    Returns
+    -------
+    numpy.ndarray, shape (ny, nx)
+        Values in [0, 1]; 1 on the target.
+    """
+    mask = np.asarray(target)
+    if mask.dtype != np.bool_ or mask.shape != routing.grid.shape:
+        raise ValueError(f"target must be a boolean array of shape {routing.grid.shape}")
+    out = _kernels.upstream_fraction_kernel(
+        routing.order, routing.receivers, routing.proportions, np.ascontiguousarray(mask).ravel()
+    )
+    return out.reshape(routing.grid.shape)
+
+
 def _grid_for(elevation: ArrayLike, dx: float) -> tuple[NDArray[np.float64], RasterGrid]:
     if isinstance(dx, bool) or not isinstance(dx, numbers.Real):
         raise ValueError(f"dx must be a positive number of metres, got {dx!r}")
