@@ -1,0 +1,90 @@
+"""The one home of number formatting in file names, so that ``1000`` and ``1e3`` are one file.
+
+Case names glue each field name to its value and separate fields with ``_``:
+``square_m0.5_ci1e3`` (LEM), ``square_m1_d0_seed2`` (LEM without diffusion),
+``lattice30_gamma-0.5_max_seed1`` (OCN). Two formats exist:
+
+- :func:`format_ci` -- the channelization index, always as mantissa-e-exponent: ``1e1``,
+  ``1e3``, ``3.7e1``, ``2.5e4``;
+- :func:`format_real` -- every other number (``m``, ``gamma``, ...): the shortest decimal that
+  reads back as the same float, without a trailing ``.0``: ``0.5``, ``1``, ``-0.5``, ``1.5``.
+
+Both are inverted by :func:`parse_number`, and :func:`lem_case` / :func:`ocn_case` build the
+case names the workflow uses for its paths.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+
+_FIELD = re.compile(r"^[A-Za-z][A-Za-z0-9]*$")
+
+
+def _finite(value: float, what: str) -> float:
+    number = float(value)
+    if not math.isfinite(number):
+        raise ValueError(f"{what} must be finite, got {value!r}")
+    return number
+
+
+def format_real(value: float) -> str:
+    """Shortest round-tripping decimal of ``value`` (``1.0`` -> ``"1"``, ``0.5`` -> ``"0.5"``)."""
+    number = _finite(value, "value")
+    if number == 0.0:
+        return "0"
+    if number.is_integer() and abs(number) < 1e15:
+        return str(int(number))
+    text = repr(number)
+    if "e" in text:  # e.g. 1e-05 -> 1e-5, keep the mantissa short
+        mantissa, exponent = text.split("e")
+        text = f"{mantissa}e{int(exponent)}"
+    return text
+
+
+def format_ci(value: float) -> str:
+    """Channelization index as ``<mantissa>e<exponent>`` with 1 <= mantissa < 10 (``1e3``)."""
+    number = _finite(value, "ci")
+    if number <= 0.0:
+        raise ValueError(f"ci must be > 0, got {value!r}")
+    exponent = math.floor(math.log10(number))
+    mantissa = number / 10.0**exponent
+    # log10 can land one below for exact powers of ten (e.g. 1e3 -> 2.9999999999999996)
+    if round(mantissa, 12) >= 10.0:
+        exponent += 1
+        mantissa = number / 10.0**exponent
+    text = f"{round(mantissa, 12):.12g}e{exponent}"
+    if parse_number(text) != number:
+        raise ValueError(f"ci {value!r} has no short exact mantissa-exponent form")
+    return text
+
+
+def parse_number(text: str) -> float:
+    """Inverse of :func:`format_real` and :func:`format_ci`."""
+    try:
+        return float(text)
+    except ValueError as exc:
+        raise ValueError(f"not a number in a case name: {text!r}") from exc
+
+
+def lem_case(domain: str, m: float, ci: float) -> str:
+    """Case name of one LEM steady state, e.g. ``square_m0.5_ci1e3``."""
+    if not _FIELD.match(domain):
+        raise ValueError(f"domain name must be alphanumeric, got {domain!r}")
+    return f"{domain}_m{format_real(m)}_ci{format_ci(ci)}"
+
+
+def lem_d0_case(domain: str, m: float, seed: int) -> str:
+    """Case name of one D = 0 steady state (CI infinite), e.g. ``square_m1_d0_seed2``."""
+    if not _FIELD.match(domain):
+        raise ValueError(f"domain name must be alphanumeric, got {domain!r}")
+    return f"{domain}_m{format_real(m)}_d0_seed{int(seed)}"
+
+
+def ocn_case(lattice: str, gamma: float, sense: str, seed: int) -> str:
+    """Case name of one OCN, e.g. ``lattice30_gamma-0.5_max_seed1``."""
+    if not _FIELD.match(lattice):
+        raise ValueError(f"lattice name must be alphanumeric, got {lattice!r}")
+    if sense not in ("min", "max"):
+        raise ValueError(f"sense must be 'min' or 'max', got {sense!r}")
+    return f"{lattice}_gamma{format_real(gamma)}_{sense}_seed{int(seed)}"

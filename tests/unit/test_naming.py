@@ -1,0 +1,48 @@
+"""landvar.naming: one canonical spelling per number, round trips, clear errors."""
+
+import pytest
+
+from landvar.naming import format_ci, format_real, lem_case, lem_d0_case, ocn_case, parse_number
+
+
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [(10, "1e1"), (100.0, "1e2"), (1000, "1e3"), (1e3, "1e3"), (1e5, "1e5"), (37, "3.7e1"),
+     (25000, "2.5e4"), (0.5, "5e-1"), (1, "1e0")],
+)
+def test_ci_format(value, text) -> None:
+    assert format_ci(value) == text
+    assert parse_number(text) == float(value)
+
+
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [(0.5, "0.5"), (1, "1"), (1.0, "1"), (1.5, "1.5"), (-0.5, "-0.5"), (0.0, "0"), (-0.0, "0"),
+     (1e-5, "1e-5"), (0.1, "0.1")],
+)
+def test_real_format(value, text) -> None:
+    assert format_real(value) == text
+    assert parse_number(text) == float(value)
+
+
+def test_case_names() -> None:
+    assert lem_case("square", 0.5, 1000) == lem_case("square", 0.5, 1e3) == "square_m0.5_ci1e3"
+    assert ocn_case("lattice30", -0.5, "max", 1) == "lattice30_gamma-0.5_max_seed1"
+    assert lem_d0_case("square", 1.0, 2) == "square_m1_d0_seed2"
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda: format_ci(0),
+        lambda: format_ci(float("nan")),
+        lambda: format_ci(1.2345678901234567e3),
+        lambda: format_real(float("inf")),
+        lambda: lem_case("my_square", 0.5, 10),
+        lambda: ocn_case("lat", 0.5, "minimise", 1),
+        lambda: parse_number("abc"),
+    ],
+)
+def test_bad_values(call) -> None:
+    with pytest.raises(ValueError):
+        call()
