@@ -1,7 +1,8 @@
 """The one home of number formatting in file names, so that ``1000`` and ``1e3`` are one file.
 
 Case names glue each field name to its value and separate fields with ``_``:
-``square_m0.5_ci1e3`` (LEM), ``square_m1_d0_seed2`` (LEM without diffusion),
+``square_m0.5_ci1e3`` (LEM), ``square_m1_d0_seed2`` (LEM without diffusion), ``square_k0``
+(LEM without erosion),
 ``lattice30_gamma-0.5_max_seed1`` (OCN). Two formats exist:
 
 - :func:`format_ci` -- the channelization index, always as mantissa-e-exponent: ``1e1``,
@@ -79,6 +80,13 @@ def lem_d0_case(domain: str, m: float, seed: int) -> str:
     if not _FIELD.match(domain):
         raise ValueError(f"domain name must be alphanumeric, got {domain!r}")
     return f"{domain}_m{format_real(m)}_d0_seed{int(seed)}"
+
+
+def lem_k0_case(domain: str) -> str:
+    """Case name of the K = 0 (pure diffusion, Poisson) steady state, e.g. ``square_k0``."""
+    if not _FIELD.match(domain):
+        raise ValueError(f"domain name must be alphanumeric, got {domain!r}")
+    return f"{domain}_k0"
 
 
 def ocn_case(lattice: str, gamma: float, sense: str, seed: int) -> str:

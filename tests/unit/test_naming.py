@@ -2,7 +2,15 @@
 
 import pytest
 
-from landvar.naming import format_ci, format_real, lem_case, lem_d0_case, ocn_case, parse_number
+from landvar.naming import (
+    format_ci,
+    format_real,
+    lem_case,
+    lem_d0_case,
+    lem_k0_case,
+    ocn_case,
+    parse_number,
+)
 
 
 @pytest.mark.parametrize(
@@ -29,6 +37,7 @@ def test_case_names() -> None:
     assert lem_case("square", 0.5, 1000) == lem_case("square", 0.5, 1e3) == "square_m0.5_ci1e3"
     assert ocn_case("lattice30", -0.5, "max", 1) == "lattice30_gamma-0.5_max_seed1"
     assert lem_d0_case("square", 1.0, 2) == "square_m1_d0_seed2"
+    assert lem_k0_case("square") == "square_k0"
 
 
 @pytest.mark.parametrize(
