@@ -17,6 +17,8 @@ from collections.abc import Sequence
 #: subcommand -> (module under landvar.commands, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "route": ("route", "D-infinity routing and catchment area of an elevation field"),
+    "ocn": ("ocn", "optimal channel network: greedy/annealed min or max of sum A^gamma"),
+    "ocn-params": ("ocn_params", "write an OCN parameter file for `landvar ocn --params`"),
 }
 
 

@@ -1,0 +1,23 @@
+"""``landvar ocn-params``: write an OCN parameter file for ``landvar ocn --params``."""
+
+from __future__ import annotations
+
+import argparse
+
+from landvar.commands.ocn import add_param_options, params_from_args
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", required=True, help="netCDF file to write (attributes only)")
+    add_param_options(parser)
+
+
+def run(args: argparse.Namespace) -> int:
+    import xarray as xr
+
+    from landvar import io
+
+    params = params_from_args(args)  # validates: a bad value fails here, not in a later run
+    ds = io.attach_parameters(xr.Dataset(attrs={"title": "OCN parameters"}), params.to_dict())
+    io.write_dataset(ds, args.out, kind="ocn-params")
+    return 0
