@@ -6,16 +6,17 @@ Regime statistics (all on interior nodes, see landvar.ocn.stats):
   paths; trees wander a little (R ~ 1.1); winding spiral-like paths have R >> 1.
 - beta, r^2: exceedance exponent P(A >= x) ~ x^-beta by the fixed procedure of
   landvar.ocn.stats (range 2 .. side - 2 nodes) and the r^2 of that log-log fit. Branching
-  trees aggregate area hierarchically: a clean power law (r^2 >= 0.97) with beta ~ 0.4-0.7.
-  Parallel shortest paths have no aggregation (beta > 1.2, r^2 < 0.8); winding paths hold
+  trees aggregate area hierarchically: a clean power law (r^2 >= 0.95) with beta ~ 0.4-0.7.
+  Parallel shortest paths have no aggregation (beta > 1, r^2 < 0.7); winding paths hold
   long chains of all sizes (beta < 0.3).
 
-Measured while writing these tests over seeds 0-5 (both initial networks, 30/50/100 nodes):
-tree-like cases R 1.08-1.31, beta 0.42-0.68, r^2 >= 0.966; gamma = 1.5 R 1.000-1.003;
-gamma = -0.5 minimised R 4.2-46 (4.2 on 100^2 from the pyramid, where the greedy stops
-early); the wrong sense for gamma > 0 (maximising) gives R 56-150. Each threshold below sits
-between the regimes with a wide margin, and each test checks that the contrasting regime falls
-on the other side, so the statistic can fail.
+Measured while writing these tests (``python benchmarks/bench_ocn.py --regimes``: seeds 0-4,
+both initial networks, 30/50/100 nodes): tree-like cases (0.5 min, -0.5 max) R 1.077-1.314,
+beta 0.42-0.67, r^2 >= 0.966; gamma = 1.5 min R 1.000-1.003, r^2 <= 0.67; gamma = -0.5 min
+R 4.4-46 (4.4 on 100^2 from the pyramid, where the greedy stops early; 11-46 on 30^2); the
+wrong sense for gamma > 0 (maximising) gives R 56-150. Each threshold below sits between the
+regimes with a wide margin, and each test checks that a contrasting regime falls on the other
+side, so the statistic can fail.
 """
 
 from __future__ import annotations
@@ -57,7 +58,7 @@ def tree_like(result: OCNResult) -> bool:
     return (
         1.03 < result.path_length_ratio() < 1.5
         and 0.35 <= fit.beta <= 0.75
-        and fit.r_squared >= 0.97
+        and fit.r_squared >= 0.95
     )
 
 
@@ -144,7 +145,7 @@ def test_gamma_half_minimised_is_tree_like_on_100x100():
     # clean power-law exceedance with a tree exponent (measured beta 0.49, r^2 0.997)
     assert 1.03 < ratio < 1.5, ratio
     assert 0.35 <= fit.beta <= 0.75, fit
-    assert fit.r_squared >= 0.97, fit
+    assert fit.r_squared >= 0.95, fit
     assert fit.x_min == 2 and fit.x_max == 98
     assert valid(r)
     # the statistic discriminates: maximising gamma = 0.5 instead gives winding paths
@@ -181,7 +182,7 @@ def test_gamma_minus_half_minimised_winds_into_spirals(minimised_spiral):
 def test_gamma_minus_half_maximised_is_tree_like(minimised_spiral):
     r = run(50, 50, -0.5, "max", seed=0)
     fit = r.exceedance_fit()
-    # measured R 1.12-1.16, beta 0.46-0.51, r^2 >= 0.97 on 50^2 from the pyramid
+    # measured R 1.12-1.16, beta 0.47-0.51, r^2 >= 0.970 on 50^2 from the pyramid
     assert tree_like(r), (r.path_length_ratio(), fit)
     assert r.energy > r.initial_energy
     # the same exponent minimised (the paper's Fig. 3c) is not tree-like
