@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from landvar.variational import closed_forms as cf
-from landvar.variational.exceedance import (
+from landvar.exceedance import (
     default_fit_range,
     exceedance,
     fit_exceedance_exponent,

@@ -15,7 +15,7 @@ from numpy.typing import ArrayLike
 
 from landvar.variational import dual
 from landvar.variational import second_variation as sv
-from landvar.variational.exceedance import (
+from landvar.exceedance import (
     default_fit_range,
     exceedance,
     fit_exceedance_exponent,

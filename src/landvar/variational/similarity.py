@@ -17,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike
 
-from landvar.variational.exceedance import fit_exceedance_exponent
+from landvar.exceedance import fit_exceedance_exponent
 
 
 def ks_distance(sample1: ArrayLike, sample2: ArrayLike, x_lo: float, x_hi: float) -> float:

@@ -1,8 +1,8 @@
 """Exceedance probability ``P(a ≥ x)`` and its power-law exponent, with one fixed fit rule.
 
-The rule is the one the OCN module (issue 4, ``landvar.ocn.stats``) fixed for its benchmark,
-restated here with the same names and contract so that the two can be unified by an import;
-OCN and LEM runs must be fitted identically for the comparison of Fig. 5 to mean anything.
+This is the one home of the fit: the OCN benchmark and tests (``landvar.ocn``), the variational
+diagnostics and Fig. 5 all use it, because OCN and LEM runs must be fitted identically for the
+comparison to mean anything.
 
 1. The sample is the area of every **interior** node (outlets hold basin totals), in cells
    (``A / dx²``; OCN node counts are the same unit) or as ``a`` [m] with ``dx`` as unit.
