@@ -17,7 +17,6 @@ from landvar.exceedance import (  # noqa: F401  (re-exported)
 )
 from landvar.ocn import _kernels
 
-
 # --------------------------------------------------------------------------- network geometry
 
 
