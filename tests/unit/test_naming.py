@@ -15,8 +15,17 @@ from landvar.naming import (
 
 @pytest.mark.parametrize(
     ("value", "text"),
-    [(10, "1e1"), (100.0, "1e2"), (1000, "1e3"), (1e3, "1e3"), (1e5, "1e5"), (37, "3.7e1"),
-     (25000, "2.5e4"), (0.5, "5e-1"), (1, "1e0")],
+    [
+        (10, "1e1"),
+        (100.0, "1e2"),
+        (1000, "1e3"),
+        (1e3, "1e3"),
+        (1e5, "1e5"),
+        (37, "3.7e1"),
+        (25000, "2.5e4"),
+        (0.5, "5e-1"),
+        (1, "1e0"),
+    ],
 )
 def test_ci_format(value, text) -> None:
     assert format_ci(value) == text
@@ -25,8 +34,17 @@ def test_ci_format(value, text) -> None:
 
 @pytest.mark.parametrize(
     ("value", "text"),
-    [(0.5, "0.5"), (1, "1"), (1.0, "1"), (1.5, "1.5"), (-0.5, "-0.5"), (0.0, "0"), (-0.0, "0"),
-     (1e-5, "1e-5"), (0.1, "0.1")],
+    [
+        (0.5, "0.5"),
+        (1, "1"),
+        (1.0, "1"),
+        (1.5, "1.5"),
+        (-0.5, "-0.5"),
+        (0.0, "0"),
+        (-0.0, "0"),
+        (1e-5, "1e-5"),
+        (0.1, "0.1"),
+    ],
 )
 def test_real_format(value, text) -> None:
     assert format_real(value) == text

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from landvar.variational import closed_forms as cf
 from landvar.exceedance import (
     default_fit_range,
     exceedance,
     fit_exceedance_exponent,
 )
+from landvar.variational import closed_forms as cf
 from landvar.variational.identities import link_factor, route
 from landvar.variational.invariance import invariance_statistics, mean_elevation_statistics
 from landvar.variational.k0 import k0_functionals, solve_poisson

@@ -19,10 +19,10 @@ The functions ``exceedance.exceedance`` and ``second_variation.second_variation`
 re-exported here: they share their module's name and would shadow it.
 """
 
+from landvar.exceedance import fit_exceedance_exponent
 from landvar.variational.claims import REGISTRY, evaluate, render_markdown
 from landvar.variational.diagnose import VARIABLES, diagnose_network, diagnose_steady_state
 from landvar.variational.dual import d8_receivers, dual_test, network_energy
-from landvar.exceedance import fit_exceedance_exponent
 from landvar.variational.identities import continuum_identities, grid_identities
 from landvar.variational.invariance import invariance_statistics, mean_elevation_statistics
 from landvar.variational.k0 import k0_functionals, solve_poisson

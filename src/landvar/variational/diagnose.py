@@ -13,13 +13,13 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike
 
-from landvar.variational import dual
-from landvar.variational import second_variation as sv
 from landvar.exceedance import (
     default_fit_range,
     exceedance,
     fit_exceedance_exponent,
 )
+from landvar.variational import dual
+from landvar.variational import second_variation as sv
 from landvar.variational.identities import (
     check_exponent,
     continuum_identities,
