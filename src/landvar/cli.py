@@ -19,6 +19,9 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "route": ("route", "D-infinity routing and catchment area of an elevation field"),
     "ocn": ("ocn", "optimal channel network: greedy/annealed min or max of sum A^gamma"),
     "ocn-params": ("ocn_params", "write an OCN parameter file for `landvar ocn --params`"),
+    "diagnose": ("diagnose", "variational diagnostics of one steady state or network"),
+    "claims": ("claims", "the claims table from the diagnostics of every run"),
+    "figure": ("figure", "render one of the paper's figures from landvar netCDF files"),
 }
 
 

@@ -1,0 +1,62 @@
+"""``landvar claims``: the claims table from the diagnostics of every run."""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import os
+import tempfile
+from pathlib import Path
+
+log = logging.getLogger("landvar.claims")
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("diagnostics", nargs="+", help="files written by `landvar diagnose`")
+    parser.add_argument("--out", required=True, help="claims netCDF (one row per claim)")
+    parser.add_argument("--markdown", help="also write the table as Markdown here")
+
+
+def run(args: argparse.Namespace) -> int:
+    import numpy as np
+    import xarray as xr
+
+    from landvar import io
+    from landvar.variational import evaluate, render_markdown
+    from landvar.variational.claims import rows_to_records
+    from landvar.variational.dataset import dataset_to_diagnostics
+
+    diags = [
+        dataset_to_diagnostics(io.read_dataset(p, kind="diagnostics")) for p in args.diagnostics
+    ]
+    rows = evaluate(diags)
+    records = rows_to_records(rows)
+    columns = {}
+    for key in records[0]:
+        values = [r[key] for r in records]
+        kind = "f8" if all(isinstance(v, float | int) for v in values) else str
+        columns[key] = ("claim", np.asarray(values, dtype=kind))
+    ds = xr.Dataset(columns)
+    units = {"tolerance": "1", "measured_value": "1", "measured_spread": "1", "n_runs": "1"}
+    for name in ds.data_vars:
+        ds[name].attrs.update(units=units.get(name, "1"), long_name=f"claims table: {name}")
+    ds.attrs["inputs"] = " ".join(str(p) for p in args.diagnostics)
+    io.write_dataset(ds, args.out, kind="claims")
+    counts = {}
+    for r in rows:
+        counts[r.verdict] = counts.get(r.verdict, 0) + 1
+    log.info("%d claims: %s", len(rows), ", ".join(f"{v} {k}" for k, v in sorted(counts.items())))
+    if args.markdown:
+        _write_text(
+            Path(args.markdown), "# Claims of the paper, measured\n\n" + render_markdown(rows)
+        )
+    return 0
+
+
+def _write_text(path: Path, text: str) -> None:
+    """Write text atomically (temporary file in the same folder, then rename)."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    with os.fdopen(fd, "w") as fh:
+        fh.write(text)
+    os.replace(tmp, path)

@@ -1,0 +1,191 @@
+"""Figures of LEM steady states: Fig. 1 (3-D view), Fig. 2 (m x CI grid), Fig. 6 (long domain).
+
+Every function takes plain arrays (already read from netCDF by the caller) and returns a
+:class:`matplotlib.figure.Figure`; nothing here computes more than reductions for display.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+from matplotlib import colors
+from matplotlib.figure import Figure
+from numpy.typing import NDArray
+
+from landvar.naming import format_ci, format_real
+from landvar.plotting.style import ELEVATION_CMAP, hillshade, new_figure
+
+
+@dataclass(frozen=True)
+class SteadyState:
+    """What the surface figures need of one LEM steady state."""
+
+    elevation: NDArray[np.float64]  # [m], indexed [row = y, col = x]
+    dx: float  # [m]
+    m: float
+    ci: float | None  # None for D = 0 runs
+    label: str = ""
+
+
+def ci_label(ci: float | None) -> str:
+    """``CI = 10^3`` style label (``CI = inf`` for D = 0)."""
+    if ci is None:
+        return r"$C_I=\infty$"
+    mantissa, exponent = format_ci(ci).split("e")
+    if mantissa == "1":
+        return rf"$C_I=10^{{{exponent}}}$"
+    return rf"$C_I={mantissa}\times10^{{{exponent}}}$"
+
+
+def _shaded(ax, state: SteadyState) -> None:
+    h = state.elevation
+    hmax = float(h.max()) if h.max() > 0 else 1.0
+    ny, nx = h.shape
+    extent = (0, (nx - 1) * state.dx, 0, (ny - 1) * state.dx)
+    rgb = _cmap()(h / hmax)[..., :3]
+    shade = hillshade(h / hmax * max(nx, ny) * state.dx * 0.1, state.dx)[..., None]
+    ax.imshow(rgb * (0.45 + 0.55 * shade), extent=extent, origin="lower", interpolation="nearest")
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _cmap():
+    import matplotlib
+
+    return matplotlib.colormaps[ELEVATION_CMAP]
+
+
+def figure_lem_grid(states: Sequence[SteadyState]) -> Figure:
+    """Fig. 2: steady states on the square, one row per m, one column per CI (increasing).
+
+    Colours are h / h_max of each panel with a hillshade; panels are lettered (a), (b), ...
+    row by row; columns are headed by CI and rows by m.
+    """
+    ms = sorted({s.m for s in states})
+    cis = sorted({s.ci for s in states if s.ci is not None})
+    fig = new_figure(1.45 * len(cis) + 1.0, 1.45 * len(ms) + 0.4)
+    grid = fig.add_gridspec(
+        len(ms), len(cis) + 1, width_ratios=[1] * len(cis) + [0.06], wspace=0.05, hspace=0.05
+    )
+    by_key = {(s.m, s.ci): s for s in states}
+    letter = iter("abcdefghijklmnopqrstuvwxyz")
+    for row, m in enumerate(ms):
+        for col, ci in enumerate(cis):
+            ax = fig.add_subplot(grid[row, col])
+            state = by_key.get((m, ci))
+            if state is None:
+                ax.set_axis_off()
+                continue
+            _shaded(ax, state)
+            ax.text(
+                0.03,
+                0.97,
+                f"({next(letter)})",
+                transform=ax.transAxes,
+                va="top",
+                ha="left",
+                color="white",
+                fontsize=7,
+                fontweight="bold",
+            )
+            if row == 0:
+                ax.set_title(ci_label(ci), pad=3)
+            if col == 0:
+                ax.set_ylabel(f"$m={format_real(m)}$")
+    cax = fig.add_subplot(grid[:, -1])
+    cbar = fig.colorbar(_scalar_mappable(), cax=cax)
+    cbar.set_label(r"$h/h_{max}$")
+    return fig
+
+
+def _scalar_mappable():
+    import matplotlib.cm as cm
+
+    return cm.ScalarMappable(norm=colors.Normalize(0, 1), cmap=_cmap())
+
+
+def figure_surface_3d(state: SteadyState, K: float, D: float, U: float) -> Figure:
+    """Fig. 1: 3-D view of one channelized steady state, coloured by h / h_max.
+
+    The caption's parameters (m, D, K, U) are printed on the figure, K included (the paper's
+    caption leaves it blank).
+    """
+    h = state.elevation
+    ny, nx = h.shape
+    y, x = np.mgrid[0:ny, 0:nx] * state.dx
+    hmax = float(h.max())
+    fig = new_figure(5.0, 4.0)
+    ax = fig.add_subplot(projection="3d")
+    facecolors = _cmap()(h / hmax)
+    ls = colors.LightSource(azdeg=315, altdeg=45)
+    shaded = ls.shade_rgb(facecolors[..., :3], h, vert_exag=2.0, blend_mode="soft")
+    ax.plot_surface(x, y, h, facecolors=shaded, rstride=1, cstride=1, linewidth=0, shade=False)
+    ax.set_box_aspect((nx, ny, 0.35 * max(nx, ny)))
+    ax.view_init(elev=38, azim=-120)
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.set_zlabel("h [m]")
+    fig.colorbar(_scalar_mappable(), ax=ax, shrink=0.5, pad=0.1, label=r"$h/h_{max}$")
+    ax.set_title(
+        rf"$m={format_real(state.m)}$, {ci_label(state.ci)}: $D={D:g}$ m$^2$/yr, "
+        rf"$K={K:.3g}$ m$^{{{1 - state.m:g}}}$/yr, $U={U:g}$ m/yr",
+        fontsize=7,
+    )
+    return fig
+
+
+def mean_profile(
+    elevation: NDArray[np.float64], dx: float, x_range: tuple[float, float]
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Mean of h over columns with x in ``x_range`` [m], as a function of y [m]."""
+    ny, nx = elevation.shape
+    x = np.arange(nx) * dx
+    cols = (x >= x_range[0]) & (x <= x_range[1])
+    if not cols.any():
+        raise ValueError(f"x_range {x_range} selects no column of a {nx}-column grid")
+    return np.arange(ny) * dx, elevation[:, cols].mean(axis=1)
+
+
+def figure_long_profiles(
+    states: Sequence[SteadyState], x_range: tuple[float, float], fields_ci: Sequence[float]
+) -> Figure:
+    """Fig. 6: (a) mean elevation profiles across the long domain for several CI; (b, c)
+    normalized h fields of two CI values (unchannelled and channelized)."""
+    ordered = sorted(states, key=lambda s: s.ci or np.inf)
+    fig = new_figure(7.0, 4.6)
+    grid = fig.add_gridspec(2, 2, width_ratios=[1, 2.2], wspace=0.25, hspace=0.35)
+    ax = fig.add_subplot(grid[:, 0])
+    cmap = _cmap()
+    for k, state in enumerate(ordered):
+        y, hbar = mean_profile(state.elevation, state.dx, x_range)
+        ax.plot(
+            y, hbar, color=cmap(0.15 + 0.7 * k / max(len(ordered) - 1, 1)), label=ci_label(state.ci)
+        )
+    ax.set_xlabel("y [m]")
+    ax.set_ylabel(r"$\bar h$ [m]")
+    ax.set_title(rf"(a) mean over ${x_range[0]:g}<x<{x_range[1]:g}$ m", loc="left")
+    ax.legend(frameon=False)
+    by_ci = {s.ci: s for s in ordered}
+    for k, ci in enumerate(fields_ci[:2]):
+        sub = fig.add_subplot(grid[k, 1])
+        state = by_ci.get(float(ci))
+        if state is None:
+            raise ValueError(f"no long-domain steady state with CI = {ci}")
+        h = state.elevation
+        ny, nx = h.shape
+        im = sub.imshow(
+            h / h.max(),
+            extent=(0, (nx - 1) * state.dx, 0, (ny - 1) * state.dx),
+            origin="lower",
+            cmap=cmap,
+            vmin=0,
+            vmax=1,
+            interpolation="nearest",
+        )
+        sub.set_title(f"({'bc'[k]}) {ci_label(ci)}", loc="left")
+        sub.set_xlabel("x [m]")
+        sub.set_ylabel("y [m]")
+        fig.colorbar(im, ax=sub, shrink=0.8, pad=0.01, label=r"$h/h_{max}$")
+    return fig
