@@ -2,7 +2,7 @@
 
 Opt-in (``LANDVAR_CLUSTER_TESTS=1``): the module's fixture runs ``tests/cluster/slurm-local.sh up``
 as root, which installs Debian's SLURM packages when they are missing and starts the daemons, and
-always runs ``stop`` afterwards, also when a test fails. The Snakemake test needs
+always runs ``stop`` afterwards, also when a test fails. The Snakemake tests need
 ``snakemake-executor-plugin-slurm`` in the interpreter running pytest (``pip install -e
 ".[slurm]"``); when the tests are opted in, its absence is a failure, not a skip, so that CI
 cannot pass without having run them.
@@ -211,8 +211,9 @@ def _profile_with_placeholders_set(dest: Path, account: str, partition: str) -> 
 def run_snakemake(workdir: Path, profile: Path, *targets: str) -> tuple[int, str]:
     """Run snakemake on ``workdir``/Snakefile with the profile; return (exit code, its output)."""
     cmd = [sys.executable, "-m", "snakemake", "--profile", str(profile)]
-    # A trivial workflow's jobs end within seconds; the plugin's default first poll after 40 s
-    # would dominate the test's wall time. This only changes when sacct is asked.
+    # A trivial workflow's jobs end within seconds; the plugin's default poll interval (40 s
+    # after a poll that saw a job finish) would dominate the test's wall time. This only changes
+    # how often sacct is asked.
     cmd += ["--slurm-init-seconds-before-status-checks", "2", *targets]
     log = workdir / "snakemake.out"
     with log.open("w") as fh:
