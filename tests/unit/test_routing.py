@@ -381,3 +381,20 @@ def test_upstream_fraction_integrates_to_the_area_through_a_node(seed: int) -> N
         assert abs((grid.cell_area * frac).sum() - area.flat[flat]) <= ROUNDOFF * area.flat[flat]
     everything = upstream_fraction(routing, grid.is_outlet.copy())
     np.testing.assert_allclose(everything, 1.0, rtol=1e-13)
+
+
+def test_branch_free_arctangent_matches_numpy() -> None:
+    """The kernel's own atan on [0, 1] (used for facet angles) is within 1e-15 of numpy's.
+
+    1e-15 relative (a few ulps) keeps the flow proportions three orders of magnitude inside the
+    round-off tolerance of the area tests; the reduction boundary tan(pi/8) is sampled too.
+    """
+    from landvar.routing._kernels import TAN_EIGHTH_PI, _atan_unit
+
+    x = np.concatenate(
+        [np.linspace(0.0, 1.0, 20001), [TAN_EIGHTH_PI, np.nextafter(TAN_EIGHTH_PI, 1), 1e-300]]
+    )
+    got = np.array([_atan_unit(v) for v in x])
+    ref = np.arctan(x)
+    assert got[0] == 0.0
+    np.testing.assert_allclose(got, ref, rtol=1e-15, atol=0)
