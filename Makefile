@@ -6,19 +6,24 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: test figures lint format bench clean-venv
+.PHONY: test cluster-test figures lint format bench clean-venv
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
 
 $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --upgrade pip
-	$(BIN)/python -m pip install -e ".[test]"
+	$(BIN)/python -m pip install -e ".[test,slurm]"
 	touch $(STAMP)
 
 ## test: create the virtualenv if needed, install landvar with its test deps, run the whole suite
 test: $(STAMP)
 	$(BIN)/python -m pytest
+
+## cluster-test: bring up a one-node SLURM cluster on this machine (root; installs Debian's
+## slurm-wlm), run the cluster tests through it, and stop it again
+cluster-test: $(STAMP)
+	LANDVAR_CLUSTER_TESTS=1 $(BIN)/python -m pytest tests/cluster -m cluster -v
 
 ## figures: regenerate every figure and claims.md with snakemake
 figures: $(STAMP)
@@ -34,6 +39,7 @@ format: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_routing.py
+	$(BIN)/python benchmarks/bench_ocn.py
 
 clean-venv:
 	rm -rf $(VENV)

@@ -67,10 +67,11 @@ def run(args: argparse.Namespace) -> int:
     from landvar.ocn import optimise
     from landvar.progress import Progress
 
-    base = None
+    base, config_sha256 = None, None
     if args.params:
         source = io.read_dataset(args.params)
         base = io.read_parameters(source)
+        config_sha256 = source.attrs.get("config_sha256")
     params = params_from_args(args, base)
     log.info("OCN %s", params)
     result = optimise(params, progress=Progress("ocn", log).update)
@@ -84,5 +85,5 @@ def run(args: argparse.Namespace) -> int:
         result.energy,
         f"; exceedance beta {fit.beta:.3f} on [{fit.x_min:g}, {fit.x_max:g}]" if fit else "",
     )
-    io.write_dataset(result.to_dataset(), args.out, kind="ocn")
+    io.write_dataset(result.to_dataset(config_sha256=config_sha256), args.out, kind="ocn")
     return 0

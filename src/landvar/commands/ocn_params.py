@@ -9,6 +9,9 @@ from landvar.commands.ocn import add_param_options, params_from_args
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="netCDF file to write (attributes only)")
+    parser.add_argument(
+        "--config-sha256", default=None, help="hash of the pipeline config entries of this run"
+    )
     add_param_options(parser)
 
 
@@ -18,6 +21,8 @@ def run(args: argparse.Namespace) -> int:
     from landvar import io
 
     params = params_from_args(args)  # validates: a bad value fails here, not in a later run
-    ds = io.attach_parameters(xr.Dataset(attrs={"title": "OCN parameters"}), params.to_dict())
+    ds = io.attach_parameters(
+        xr.Dataset(attrs={"title": "OCN parameters"}), params.to_dict(), args.config_sha256
+    )
     io.write_dataset(ds, args.out, kind="ocn-params")
     return 0
