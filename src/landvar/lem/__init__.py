@@ -1,0 +1,26 @@
+"""Steady states of the detachment-limited landscape evolution model with D-infinity areas.
+
+``dh/dt = D lap(h) - K a^m S(h) + U`` on a :class:`~landvar.grid.RasterGrid` with ``h = 0`` on
+the edge nodes; ``a`` is the D-infinity specific catchment area [m] (``landvar.routing``),
+``S`` the slope of the routed D-infinity facet, ``lap`` the 5-point Laplacian. A run converges
+when the residual of the steady-state equation satisfies ``max|R| <= tol * U``.
+
+>>> from landvar.lem import LEMParams, solve_steady_state
+>>> p = LEMParams(nx=11, ny=11, dx=1.0, m=0.5, K=0.0, D=0.01, U=0.01)   # K = 0: Poisson
+>>> r = solve_steady_state(p)
+>>> r.converged, r.steps
+(True, 1)
+"""
+
+from landvar.lem.params import LEMParams
+from landvar.lem.result import LEMResult, params_from_dataset
+from landvar.lem.solver import initial_surface, solve_steady_state, steady_state_residual
+
+__all__ = [
+    "LEMParams",
+    "LEMResult",
+    "initial_surface",
+    "params_from_dataset",
+    "solve_steady_state",
+    "steady_state_residual",
+]

@@ -1,0 +1,193 @@
+"""Discrete state of the LEM: operators, routed states and their linearised systems.
+
+Private helpers of :mod:`landvar.lem.solver`; everything here works on flat node arrays.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.sparse as sp
+from numpy.typing import NDArray
+from scipy.sparse.linalg import LinearOperator, gmres, splu
+
+from landvar.grid import RasterGrid
+from landvar.lem import _kernels
+from landvar.lem.params import LEMParams
+from landvar.routing import FlowRouting, route_dinf
+from landvar.routing._kernels import accumulate_kernel, topological_order
+from landvar.routing.dinf import FACET_CARDINAL_OFFSET, FACET_DIAGONAL_OFFSET
+
+#: Relative tolerance and restart length of GMRES for the area-coupled Newton system.
+GMRES_RTOL = 1e-6
+GMRES_RESTART = 30
+
+
+@dataclass(frozen=True)
+class Operators:
+    """Grid-dependent tables shared by every step."""
+
+    grid: RasterGrid
+    off_c: NDArray[np.int64]  # facet k -> flat offset of its cardinal node
+    off_d: NDArray[np.int64]  # facet k -> flat offset of its diagonal node
+    slot_c: NDArray[np.int64]  # facet k -> 3x3 neighbour slot of its cardinal node
+    slot_d: NDArray[np.int64]
+    interior: NDArray[np.int64]  # flat indices of the unknowns
+    indptr: NDArray[np.int64]
+    indices: NDArray[np.int64]
+    pos: NDArray[np.int64]
+
+    @classmethod
+    def build(cls, grid: RasterGrid) -> Operators:
+        nx = grid.nx
+        fc = FACET_CARDINAL_OFFSET.astype(np.int64)
+        fd = FACET_DIAGONAL_OFFSET.astype(np.int64)
+        rows, cols = np.nonzero(~grid.is_outlet)
+        indptr, indices, pos = _kernels.csc_pattern(grid.ny, grid.nx)
+        return cls(
+            grid=grid,
+            off_c=np.ascontiguousarray(fc[:, 0] * nx + fc[:, 1]),
+            off_d=np.ascontiguousarray(fd[:, 0] * nx + fd[:, 1]),
+            slot_c=np.ascontiguousarray(3 * (fc[:, 0] + 1) + (fc[:, 1] + 1)),
+            slot_d=np.ascontiguousarray(3 * (fd[:, 0] + 1) + (fd[:, 1] + 1)),
+            interior=(rows * nx + cols).astype(np.int64),
+            indptr=indptr,
+            indices=indices,
+            pos=pos,
+        )
+
+    @property
+    def n(self) -> int:
+        return int(self.interior.size)
+
+
+@dataclass(frozen=True)
+class Network:
+    """Receivers, proportions, facets and topological order of a routed surface."""
+
+    receivers: NDArray[np.int64]
+    proportions: NDArray[np.float64]
+    facet: NDArray[np.int8]
+    order: NDArray[np.int64]
+
+
+@dataclass
+class State:
+    """A surface with its routing, areas and residuals (flat arrays)."""
+
+    h: NDArray[np.float64]
+    net: Network
+    routing: FlowRouting | None  # None on a frozen network
+    area: NDArray[np.float64]  # contributing area A [m^2]
+    am: NDArray[np.float64]  # a^m
+    f_signed: NDArray[np.float64]  # residual with the signed slope [m/yr]
+    f: NDArray[np.float64]  # residual with the physical slope [m/yr]
+
+    @property
+    def max_residual(self) -> float:
+        """max|R| [m/yr] with the physical slope."""
+        return float(np.max(np.abs(self.f)))
+
+    @property
+    def rms_signed(self) -> float:
+        """RMS of the signed residual [m/yr] (drives the pseudo-time step)."""
+        return float(np.sqrt(np.mean(self.f_signed**2)))
+
+
+def _finish(h, net, routing, p: LEMParams, ops: Operators) -> State:
+    grid = ops.grid
+    cell = grid.cell_area.ravel()
+    area = accumulate_kernel(net.order, net.receivers, net.proportions, cell)
+    am = (area / grid.dx) ** p.m
+    args = (h, grid.ny, grid.nx, grid.dx, p.D, p.K, p.U, am, net.facet, ops.off_c, ops.off_d)
+    f = _kernels.residual(*args, False)
+    f_signed = _kernels.residual(*args, True)
+    return State(h=h, net=net, routing=routing, area=area, am=am, f_signed=f_signed, f=f)
+
+
+def evaluate(h: NDArray[np.float64], p: LEMParams, ops: Operators) -> State | None:
+    """State of ``h`` routed on itself (``landvar.routing.route_dinf``); None if routing fails."""
+    grid = ops.grid
+    try:
+        routing = route_dinf(h.reshape(grid.shape), grid)
+    except RuntimeError:
+        # route_dinf's own consistency checks (e.g. pits left by the fill when elevations are
+        # ~1e-308 and squared drops underflow); only a wild trial step gets there: reject it.
+        return None
+    net = Network(routing.receivers, routing.proportions, routing.facet, routing.order)
+    return _finish(h, net, routing, p, ops)
+
+
+def evaluate_frozen(
+    h: NDArray[np.float64], facet: NDArray[np.int8], p: LEMParams, ops: Operators
+) -> State | None:
+    """State of ``h`` on a frozen network (facets given); None if the network has a cycle."""
+    grid = ops.grid
+    receivers, proportions = _kernels.facet_routing(
+        h, grid.ny, grid.nx, facet, ops.off_c, ops.off_d
+    )
+    order = topological_order(receivers)
+    if order.size != grid.size:
+        return None
+    net = Network(receivers, proportions, facet, order)
+    return _finish(h, net, None, p, ops)
+
+
+def system_matrix(state: State, p: LEMParams, ops: Operators, inv_dt: float) -> sp.csc_matrix:
+    """``I/dt - J`` on the unknowns, J the Jacobian of the signed residual, areas frozen."""
+    grid = ops.grid
+    data = _kernels.system_values(
+        state.h, grid.ny, grid.nx, grid.dx, p.D, p.K, state.am, state.net.facet,
+        ops.off_c, ops.off_d, ops.slot_c, ops.slot_d, inv_dt, ops.pos, ops.indices.size,
+    )  # fmt: skip
+    return sp.csc_matrix((data, ops.indices, ops.indptr), shape=(ops.n, ops.n))
+
+
+def factorize(mat: sp.csc_matrix):
+    """Sparse LU of a system matrix.
+
+    SuperLU's default COLAMD ordering took up to ~2 s per factorisation on these matrices;
+    minimum degree on A^T + A (the pattern is symmetric) with the diagonal taken as pivot is
+    ~40x faster. Not pivoting is safe for the frozen-area matrix: ``I/dt - J`` is a row-wise
+    diagonally dominant M-matrix (the facet-slope derivatives satisfy g0 = -(g1 + g2), g1, g2
+    <= 0, and the Laplacian is an M-matrix).
+    """
+    return splu(
+        mat, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True)
+    )
+
+
+def coupled_solve(state: State, p: LEMParams, ops: Operators, mat, lu, rhs):
+    """Solve ``(mat - J_area) x = rhs`` by GMRES, preconditioned with ``lu`` (LU of ``mat``).
+
+    ``J_area v = -K m a^(m-1) s dA(v)/dx`` is the dependence of the erosion term on ``h``
+    through the D-infinity split within each node's facet (``dA = accumulate(dP^T A)``, see
+    ``_kernels.angle_source``); one product costs one accumulation. Returns ``(x, info)``,
+    ``info`` as :func:`scipy.sparse.linalg.gmres`.
+    """
+    grid = ops.grid
+    net = state.net
+    inside = ops.interior
+    slope = _kernels.erosion_slope(
+        state.h, grid.ny, grid.nx, grid.dx, net.facet, ops.off_c, ops.off_d, True
+    )
+    a = state.area[inside] / grid.dx
+    coef = p.K * p.m * a ** (p.m - 1.0) * slope[inside] / grid.dx
+    full = np.zeros(grid.size)
+
+    def matvec(v):
+        full[inside] = v
+        src = _kernels.angle_source(
+            state.h, grid.ny, grid.nx, net.receivers, net.proportions, net.facet,
+            state.area, ops.off_c, ops.off_d, full,
+        )  # fmt: skip
+        d_area = accumulate_kernel(net.order, net.receivers, net.proportions, src)
+        return mat @ v + coef * d_area[inside]
+
+    n = ops.n
+    op = LinearOperator((n, n), matvec=matvec, dtype=np.float64)
+    pre = LinearOperator((n, n), matvec=lu.solve, dtype=np.float64)
+    return gmres(
+        op, rhs, x0=lu.solve(rhs), M=pre, rtol=GMRES_RTOL, restart=GMRES_RESTART, maxiter=1
+    )

@@ -1,0 +1,312 @@
+"""Steady states of ``dh/dt = D lap(h) - K a^m S(h) + U`` (h = 0 on the edges).
+
+Three solvers share one discrete operator (``_kernels.residual``) and one convergence test,
+``max|R| <= tol * U`` on the residual ``R`` of the *unsplit* steady-state equation, evaluated
+with the routing of the state itself (``a`` and the facets recomputed from it):
+
+- ``K > 0, D > 0``: **pseudo-transient continuation** (PTC). Each step is one backward-Euler
+  step of the coupled equation, ``(I/dt - J) delta = F(h)``, with the D-infinity routing
+  recomputed from the current surface and ``J`` the sparse Jacobian of ``F`` with the routing
+  (facets and areas) frozen: the 5-point Laplacian plus the facet slope's dependence on the
+  node and its two facet nodes. ``dt`` follows switched evolution relaxation (SER,
+  ``dt_new = dt * ||F_old|| / ||F_new||``, RMS norm, growth capped at ``dt_growth`` per step)
+  up to ``dt_max`` (1e15 yr by default), so the last steps are Newton steps on the true residual.
+  A step whose residual is not finite or has grown more than ``REJECT_GROWTH`` times is
+  rejected and retried with a quarter of the step.
+- ``K = 0``: the Poisson problem ``D lap(h) + U = 0`` is linear and its Jacobian exact, so the
+  same iteration is run with ``dt = dt_max`` from the first step (Newton: one step, one check).
+- ``D = 0``: ``K a^m S = U`` is solved node by node from the outlets up (receivers before
+  donors) with the routing of the previous sweep, and the sweeps are repeated with the routing
+  recomputed until the residual test passes (a fixed point of routing and elevation).
+
+Pits. The routing routes a surface with pits over its Priority-Flood filled copy. The PTC
+iteration uses the *signed* slope of the routed facet on the model elevation (see
+``_kernels``), which deposits in pits; the convergence test uses the physical slope
+``max(s, 0)``. Both residuals have the same zeros: at a pit node (no lower 8-neighbour) the
+Laplacian is >= 0 and the signed slope <= 0, so the signed ``F >= U > 0`` there; a zero of the
+signed residual therefore has no pits, is routed on itself, and every routed facet descends
+(``s > 0``), where signed and physical slopes agree.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+import time
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from landvar.lem import _kernels
+from landvar.lem._state import (
+    Operators,
+    State,
+    coupled_solve,
+    evaluate,
+    factorize,
+    system_matrix,
+)
+from landvar.lem.params import LEMParams
+from landvar.lem.result import LEMResult
+
+#: Smallest factor SER may shrink dt by in one accepted step.
+SHRINK_FLOOR = 0.1
+#: Smallest factor dt grows by per accepted step: SER alone (ratio of residuals) stalls while the
+#: uplift builds relief and the network forms, when the residual hardly changes; growing dt
+#: geometrically anyway reaches the Newton regime in ~200 steps.
+MIN_GROWTH = 1.2
+#: First dt as a fraction of LEMParams.relaxation_time() when dt_initial is 0 (auto).
+DT0_FRACTION = 1e-2
+#: Consecutive failed steps (non-finite or unroutable) after which the run stops.
+MAX_REJECTIONS = 30
+#: Area-coupled steps are tried once dt has reached this multiple of the relaxation time (or
+#: dt_max) and max|R|/U is below COUPLED_RESIDUAL: where a PTC step is a Newton step anyway and
+#: the network has nearly settled. After a coupled step that did not lower the RMS residual,
+#: COUPLED_COOLDOWN frozen-area steps follow before the next try.
+COUPLED_AT = 1e4
+COUPLED_RESIDUAL = 1e-2
+COUPLED_COOLDOWN = 5
+
+ProgressCallback = Callable[..., None]
+
+log = logging.getLogger(__name__)
+
+
+def initial_surface(params: LEMParams) -> NDArray[np.float64]:
+    """The seeded initial surface: ``perturbation * U(0, 1)`` inside, 0 on the edges [m]."""
+    rng = np.random.default_rng(params.seed)
+    h = params.perturbation * rng.random(params.grid.shape)
+    h[params.grid.is_outlet] = 0.0
+    return h
+
+
+def _initial(params: LEMParams, initial: ArrayLike | None) -> NDArray[np.float64]:
+    if initial is None:
+        return initial_surface(params).ravel()
+    arr = np.asarray(initial)
+    if arr.dtype.kind not in "iuf":
+        raise ValueError(f"initial must be a real numeric array, got dtype {arr.dtype}")
+    if arr.shape != params.grid.shape:
+        raise ValueError(f"initial has shape {arr.shape}, the grid (ny, nx) is {params.grid.shape}")
+    h = np.array(arr, dtype=np.float64)
+    if not np.isfinite(h).all():
+        raise ValueError("initial contains NaN or infinite values")
+    h[params.grid.is_outlet] = 0.0
+    return h.ravel()
+
+
+def steady_state_residual(elevation: ArrayLike, params: LEMParams) -> NDArray[np.float64]:
+    """Residual ``R = D lap(h) - K a^m S + U`` [m/yr] of a surface, routed on itself.
+
+    ``S`` is the physical (>= 0) slope of the routed facet evaluated on ``elevation``; ``R`` is 0
+    on the edge nodes. This is the quantity the convergence test bounds by ``tol * U``.
+    """
+    h = _initial(params, elevation)
+    state = evaluate(h, params, Operators.build(params.grid))
+    if state is None:
+        raise ValueError("elevation cannot be routed (see landvar.routing)")
+    return state.f.reshape(params.grid.shape)
+
+
+class _Run:
+    """Bookkeeping shared by the solvers: histories, limits, progress."""
+
+    def __init__(self, params: LEMParams, progress: ProgressCallback | None) -> None:
+        self.params = params
+        self.progress = progress
+        self.start = time.monotonic()
+        self.residuals: list[float] = []
+        self.dts: list[float] = []
+        self.time = 0.0
+        self.steps = 0
+        self.rejected = 0
+        self.coupled_tried = 0
+        self.coupled_accepted = 0
+
+    def record(self, state: State, dt: float) -> None:
+        residual = state.max_residual / self.params.U
+        self.residuals.append(residual)
+        self.dts.append(dt)
+        self.steps += 1
+        if self.progress is not None:
+            self.progress(step=self.steps, t=self.time, dt=dt, residual=residual)
+
+    def limit_reason(self) -> str | None:
+        """Why the run must stop now (step or wall-time limit), or None."""
+        p = self.params
+        if self.steps >= p.max_steps:
+            return f"step limit max_steps={p.max_steps} reached"
+        if time.monotonic() - self.start > p.max_wall_time:
+            return f"wall-time limit max_wall_time={p.max_wall_time:g} s reached"
+        return None
+
+    def result(self, state: State, converged: bool, reason: str, method: str) -> LEMResult:
+        p = self.params
+        grid = p.grid
+        if state.routing is None:  # a frozen-network state: report it routed on itself
+            state = evaluate(state.h, p, Operators.build(grid)) or state
+        wall = time.monotonic() - self.start
+        if self.progress is not None:
+            self.progress(
+                step=self.steps,
+                t=self.time,
+                dt=self.dts[-1] if self.dts else 0.0,
+                residual=state.max_residual / p.U,
+                final=True,
+            )
+        return LEMResult(
+            params=p,
+            elevation=state.h.reshape(grid.shape).copy(),
+            contributing_area=state.area.reshape(grid.shape).copy(),
+            specific_catchment_area=(state.area / grid.dx).reshape(grid.shape),
+            routing=state.routing,
+            residual=state.max_residual / p.U,
+            residual_field=state.f.reshape(grid.shape).copy(),
+            residual_history=np.array(self.residuals),
+            dt_history=np.array(self.dts),
+            time=self.time,
+            converged=converged,
+            steps=self.steps,
+            rejected_steps=self.rejected,
+            stop_reason=reason,
+            method=method,
+            wall_time=wall,
+        )
+
+
+def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResult:
+    p = params
+    ops = Operators.build(p.grid)
+    inside = ops.interior
+    method = "newton" if p.K == 0 else "ptc"
+    if p.dt_initial > 0:
+        dt = p.dt_initial
+    elif p.K == 0:
+        dt = p.dt_max  # linear problem, exact Jacobian: Newton from the start
+    else:
+        dt = min(DT0_FRACTION * p.relaxation_time(), p.dt_max)
+    state = evaluate(h0, p, ops)
+    if state is None:
+        raise ValueError("the initial surface cannot be routed (see landvar.routing)")
+    tol_abs = p.tol * p.U
+    if state.max_residual <= tol_abs:
+        return run.result(state, True, "initial state already satisfies the tolerance", method)
+    rejections = 0
+    cooldown = 0
+    coupled_dt = min(COUPLED_AT * p.relaxation_time(), p.dt_max)
+    while True:
+        reason = run.limit_reason()
+        if reason:
+            return run.result(state, False, reason, method)
+        mat = system_matrix(state, p, ops, 1.0 / dt)
+        lu = factorize(mat)
+        rhs = state.f_signed[inside]
+        new = None
+        use_coupled = (
+            p.K > 0
+            and dt >= coupled_dt
+            and cooldown == 0
+            and state.max_residual <= COUPLED_RESIDUAL * p.U
+        )
+        if use_coupled:
+            run.coupled_tried += 1
+            new = _trial(state, coupled_solve(state, p, ops, mat, lu, rhs)[0], p, ops)
+            if new is None or not (new.rms_signed < state.rms_signed):
+                new = None
+                cooldown = COUPLED_COOLDOWN
+            else:
+                run.coupled_accepted += 1
+        else:
+            cooldown = max(cooldown - 1, 0)
+        if new is None:
+            new = _trial(state, lu.solve(rhs), p, ops)
+        if new is None:
+            run.rejected += 1
+            rejections += 1
+            if rejections >= MAX_REJECTIONS:
+                reason = f"{MAX_REJECTIONS} consecutive failed steps at dt={dt:.3g} yr"
+                return run.result(state, False, reason, method)
+            dt *= 0.25
+            continue
+        rejections = 0
+        run.time += dt
+        ratio = state.rms_signed / new.rms_signed if new.rms_signed > 0 else p.dt_growth
+        state = new
+        run.record(state, dt)
+        if state.max_residual <= tol_abs:
+            return run.result(state, True, f"max|R|/U <= tol={p.tol:g}", method)
+        dt = min(dt * min(max(ratio, SHRINK_FLOOR, MIN_GROWTH), p.dt_growth), p.dt_max)
+
+
+def _trial(state: State, delta: NDArray[np.float64], p: LEMParams, ops: Operators) -> State | None:
+    """The state after the step ``delta`` on the unknowns, or None if it is unusable."""
+    if not np.isfinite(delta).all():
+        return None
+    h = state.h.copy()
+    h[ops.interior] += delta
+    return evaluate(h, p, ops)
+
+
+def _solve_d0(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResult:
+    p = params
+    grid = p.grid
+    ops = Operators.build(grid)
+    state = evaluate(h0, p, ops)
+    if state is None:
+        raise ValueError("the initial surface cannot be routed (see landvar.routing)")
+    tol_abs = p.tol * p.U
+    method = "d0-sweep"
+    if state.max_residual <= tol_abs:
+        return run.result(state, True, "initial state already satisfies the tolerance", method)
+    while True:
+        reason = run.limit_reason()
+        if reason:
+            return run.result(state, False, reason.replace("step limit", "sweep limit"), method)
+        h = state.h.copy()
+        _kernels.d0_sweep(
+            h, state.net.order, state.net.facet, state.am, grid.ny, grid.nx, grid.dx,
+            p.K, p.U, ops.off_c, ops.off_d,
+        )  # fmt: skip
+        new = evaluate(h, p, ops)
+        if new is None:
+            reason = "a sweep produced a surface that cannot be routed"
+            return run.result(state, False, reason, method)
+        state = new
+        run.record(state, math.inf)
+        if state.max_residual <= tol_abs:
+            return run.result(state, True, f"max|R|/U <= tol={p.tol:g}", method)
+
+
+def solve_steady_state(
+    params: LEMParams,
+    initial: ArrayLike | None = None,
+    progress: ProgressCallback | None = None,
+) -> LEMResult:
+    """Steady state of the LEM on ``params.grid``; see the module docstring for the method.
+
+    Parameters
+    ----------
+    params : LEMParams
+        Model, grid and solver parameters.
+    initial : array_like, shape (ny, nx), optional
+        Initial surface [m] (e.g. an earlier steady state, for continuation); edge values are
+        set to 0. Default: the seeded random perturbation of :func:`initial_surface`.
+    progress : callable, optional
+        Called after every accepted step as ``progress(step=, t=, dt=, residual=)`` (residual =
+        max|R|/U; dt = inf for Newton steps on a frozen network and for D = 0 sweeps) and once
+        more at the end with ``final=True``.
+
+    Returns
+    -------
+    LEMResult
+        ``converged`` says whether ``max|R| <= tol * U`` was reached; if not, ``stop_reason``
+        says why (step or wall-time limit, repeated step rejection).
+    """
+    if not isinstance(params, LEMParams):
+        raise ValueError(f"params must be a LEMParams, got {type(params).__name__}")
+    h0 = _initial(params, initial)
+    run = _Run(params, progress)
+    if params.D == 0:
+        return _solve_d0(params, h0, run)
+    return _solve_ptc(params, h0, run)
