@@ -17,6 +17,8 @@ from collections.abc import Sequence
 #: subcommand -> (module under landvar.commands, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "route": ("route", "D-infinity routing and catchment area of an elevation field"),
+    "lem": ("lem", "steady state of dh/dt = D lap h - K a^m |grad h| + U (D-infinity a)"),
+    "lem-params": ("lem_params", "write a LEM parameter file for `landvar lem --params`"),
     "ocn": ("ocn", "optimal channel network: greedy/annealed min or max of sum A^gamma"),
     "ocn-params": ("ocn_params", "write an OCN parameter file for `landvar ocn --params`"),
     "diagnose": ("diagnose", "variational diagnostics of one steady state or network"),
