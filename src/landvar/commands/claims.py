@@ -26,9 +26,8 @@ def run(args: argparse.Namespace) -> int:
     from landvar.variational.claims import rows_to_records
     from landvar.variational.dataset import dataset_to_diagnostics
 
-    diags = [
-        dataset_to_diagnostics(io.read_dataset(p, kind="diagnostics")) for p in args.diagnostics
-    ]
+    sources = [io.read_dataset(p, kind="diagnostics") for p in args.diagnostics]
+    diags = [dataset_to_diagnostics(ds) for ds in sources]
     rows = evaluate(diags)
     records = rows_to_records(rows)
     columns = {}
@@ -40,7 +39,12 @@ def run(args: argparse.Namespace) -> int:
     units = {"tolerance": "1", "measured_value": "1", "measured_spread": "1", "n_runs": "1"}
     for name in ds.data_vars:
         ds[name].attrs.update(units=units.get(name, "1"), long_name=f"claims table: {name}")
-    ds.attrs["inputs"] = " ".join(str(p) for p in args.diagnostics)
+    # the table's parameters are its inputs: their files and the hashes of what made them
+    inputs = {
+        "diagnostics": " ".join(str(p) for p in args.diagnostics),
+        "diagnostics_params_sha256": " ".join(str(d.attrs.get("params_sha256")) for d in sources),
+    }
+    ds = io.attach_parameters(ds, inputs)
     io.write_dataset(ds, args.out, kind="claims")
     counts = {}
     for r in rows:

@@ -39,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
             float(p["K"]),
             float(p["D"]),
             float(p["U"]),
-            length=float(p["length"]) if "length" in p else None,
+            length=float(ds.attrs["ci_length"]) if "ci_length" in ds.attrs else None,
             seed=int(p.get("seed", 0)),
             n_dual=args.n_dual,
             x_window=tuple(args.x_window) if args.x_window else None,

@@ -49,13 +49,13 @@ def lem_state(path: str):
 
 
 def _ci(params: dict, attrs) -> float | None:
-    """CI of a run: recorded by the params rule, or None for D = 0 or K = 0 runs."""
-    if "ci" in params and params["ci"] not in (None, "none"):
-        return float(params["ci"])
+    """CI of a run as recorded by ``landvar lem``; None for D = 0 or K = 0 runs."""
     if float(params.get("D", 0.0)) == 0.0 or float(params.get("K", 0.0)) == 0.0:
         return None
-    length = float(params["length"])
-    return float(params["K"]) * length ** (float(params["m"]) + 1) / float(params["D"])
+    for key in ("ci", "channelization_index"):
+        if key in attrs:
+            return float(attrs[key])
+    raise ValueError("the steady state records no channelization index")
 
 
 def run(args: argparse.Namespace) -> int:

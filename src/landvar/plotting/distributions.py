@@ -39,8 +39,10 @@ def figure_area_distributions(pairs: Sequence[tuple[float, AreaField, AreaField]
     The fit (one fixed rule, :mod:`landvar.exceedance`) is drawn over its range for both; the
     paper shows the OCN fit.
     """
-    fig = new_figure(7.2, 2.5 * len(pairs))
-    grid = fig.add_gridspec(len(pairs), 3, width_ratios=[1, 1, 1.25], wspace=0.3, hspace=0.35)
+    fig = new_figure(7.6, 2.6 * len(pairs))
+    grid = fig.add_gridspec(
+        len(pairs), 5, width_ratios=[1, 1, 0.06, 0.6, 1.35], wspace=0.12, hspace=0.45
+    )
     letters = iter("abcdefgh")
     for row, (m, lem, ocn) in enumerate(pairs):
         vmax = max(lem.a.max() / lem.dx, ocn.a.max() / ocn.dx)
@@ -51,13 +53,16 @@ def figure_area_distributions(pairs: Sequence[tuple[float, AreaField, AreaField]
             im = ax.imshow(cells, origin="lower", cmap="Blues", norm=norm, interpolation="nearest")
             ax.set_xticks([])
             ax.set_yticks([])
-            ax.set_title(f"({next(letters)}) {field.label}, $m={format_real(m)}$", loc="left")
-        fig.colorbar(im, ax=fig.axes[-2:], shrink=0.8, pad=0.02, label=r"$a/\Delta x$ [cells]")
-        ax = fig.add_subplot(grid[row, 2])
+            ax.set_title(f"({next(letters)}) {field.label}", loc="left", fontsize=7)
+            if col == 0:
+                ax.set_ylabel(f"$m={format_real(m)}$")
+        fig.colorbar(im, cax=fig.add_subplot(grid[row, 2]), label=r"$a/\Delta x$ [cells]")
+        ax = fig.add_subplot(grid[row, 4])
         for field, colour in ((ocn, "#c0392b"), (lem, "#1f4e79")):
             x, p = exceedance(field.interior_cells())
             fit = field.fit()
-            ax.loglog(x, p, ".", ms=2.5, color=colour, label=field.label.split(" ")[0])
+            name = field.label.split(" ")[0]
+            ax.loglog(x, p, ".", ms=2.5, color=colour, label=name)
             xs = np.geomspace(fit.x_min, fit.x_max, 20)
             ax.loglog(
                 xs,
@@ -65,10 +70,10 @@ def figure_area_distributions(pairs: Sequence[tuple[float, AreaField, AreaField]
                 "-",
                 lw=1,
                 color=colour,
-                label=rf"fit: $P\propto x^{{-{fit.beta:.2f}}}$",
+                label=rf"{name} fit: $x^{{-{fit.beta:.2f}}}$",
             )
         ax.set_xlabel(r"$x$ [cells]")
         ax.set_ylabel(r"$P(a/\Delta x \geq x)$")
-        ax.set_title(f"({next(letters)}) exceedance, $m={format_real(m)}$", loc="left")
+        ax.set_title(f"({next(letters)}) exceedance", loc="left", fontsize=7)
         ax.legend(frameon=False, fontsize=6)
     return fig

@@ -151,8 +151,9 @@ def mean_profile(
 def figure_long_profiles(
     states: Sequence[SteadyState], x_range: tuple[float, float], fields_ci: Sequence[float]
 ) -> Figure:
-    """Fig. 6: (a) mean elevation profiles across the long domain for several CI; (b, c)
-    normalized h fields of two CI values (unchannelled and channelized)."""
+    """Fig. 6: (a) mean elevation profiles across the long domain for several CI, each divided
+    by its maximum (its value in the legend) so that the shapes compare; (b, c) normalized h
+    fields of two CI values (unchannelled and channelized)."""
     ordered = sorted(states, key=lambda s: s.ci or np.inf)
     fig = new_figure(7.0, 4.6)
     grid = fig.add_gridspec(2, 2, width_ratios=[1, 2.2], wspace=0.25, hspace=0.35)
@@ -160,13 +161,13 @@ def figure_long_profiles(
     cmap = _cmap()
     for k, state in enumerate(ordered):
         y, hbar = mean_profile(state.elevation, state.dx, x_range)
-        ax.plot(
-            y, hbar, color=cmap(0.15 + 0.7 * k / max(len(ordered) - 1, 1)), label=ci_label(state.ci)
-        )
+        colour = cmap(0.15 + 0.7 * k / max(len(ordered) - 1, 1))
+        label = rf"{ci_label(state.ci)}, $\bar h_{{max}}={hbar.max():.3g}$ m"
+        ax.plot(y, hbar / hbar.max(), color=colour, label=label)
     ax.set_xlabel("y [m]")
-    ax.set_ylabel(r"$\bar h$ [m]")
+    ax.set_ylabel(r"$\bar h/\bar h_{max}$")
     ax.set_title(rf"(a) mean over ${x_range[0]:g}<x<{x_range[1]:g}$ m", loc="left")
-    ax.legend(frameon=False)
+    ax.legend(frameon=False, fontsize=6, loc="lower center")
     by_ci = {s.ci: s for s in ordered}
     for k, ci in enumerate(fields_ci[:2]):
         sub = fig.add_subplot(grid[k, 1])

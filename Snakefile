@@ -1,0 +1,49 @@
+# landvar: every figure and claim of "Variational Analysis of Landscape Elevation and Drainage
+# Networks" from config/config.yaml.   snakemake --cores all
+#
+# Path grammar (case names come from landvar.naming, the one home of number formatting):
+#   results/params/lem/<domain>_m<m>_ci<ci>.nc     resolved LEM parameters (K from CI)
+#   results/params/lem/<domain>_m<m>_d0_seed<s>.nc  D = 0 runs
+#   results/lem/<case>.nc                           steady states
+#   results/params/ocn/<lattice>_gamma<g>_<min|max>_seed<s>.nc, results/ocn/<net>.nc
+#   results/diagnostics/<case>.nc                   variational diagnostics of one steady state
+#   results/claims.nc, figures/claims.md            the claims table
+#   figures/fig<N>_<slug>.{pdf,png}                 the paper's figures
+#   logs/<stage>/<case>.log, logs/<stage>/<case>.bench.tsv
+
+from snakemake.utils import min_version
+
+min_version("9.0")
+
+
+configfile: "config/config.yaml"
+
+
+report: "workflow/report/workflow.rst"
+
+
+include: "workflow/rules/common.smk"
+include: "workflow/rules/params.smk"
+include: "workflow/rules/lem.smk"
+include: "workflow/rules/ocn.smk"
+include: "workflow/rules/diagnostics.smk"
+include: "workflow/rules/figures.smk"
+
+
+localrules:
+    all,
+    lem_params,
+    ocn_params,
+    claims_table,
+    fig1_surface_3d,
+    fig2_lem_ci_sweep,
+    fig3_ocn_gamma,
+    fig4_coordinates,
+    fig5_area_distribution,
+    fig6_long_profiles,
+
+
+rule all:
+    default_target: True
+    input:
+        ALL_TARGETS,

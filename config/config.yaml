@@ -1,0 +1,84 @@
+# landvar: every experiment of "Variational Analysis of Landscape Elevation and Drainage Networks".
+# Units: lengths in m, time in yr. Every key is documented (with its default) in
+# workflow/schemas/config.schema.yaml; unknown keys are rejected before any job runs.
+
+# Base seed: each random initial condition uses seed + the case's own seed offset, so the
+# whole paper is reproducible from this one number (same config -> bit-identical netCDF data).
+seed: 20201214
+
+# Domains of the LEM runs. Edge nodes are outlets held at h = 0. `length` is the l of
+# CI = K l^(m+1) / D: the distance between the two h = 0 edges that set the scale (the square's
+# side; for the long domain the distance between its long edges), science notes §1.
+domains:
+  square: # Figs. 1, 2, 4, 5: 100 m x 100 m, 1 m spacing
+    nx: 101
+    ny: 101
+    dx: 1.0
+    length: 100.0
+  long: # Fig. 6: 700 m x 100 m, 1 m spacing
+    nx: 701
+    ny: 101
+    dx: 1.0
+    length: 100.0
+
+lem:
+  D: 0.005 # soil diffusivity [m2 yr-1] (Figs. 1, 2, 6 captions)
+  U: 0.01 # uplift rate [m yr-1]
+  solver:
+    tolerance: 1.0e-6 # converged when max|dh/dt| <= tolerance * U on the discrete equation
+    max_steps: 3000 # pseudo-time steps before giving up (the result then says converged = false)
+    max_wall_seconds: 900 # wall-time limit per run [s]
+    perturbation: 1.0e-3 # amplitude of the seeded random initial surface [m]
+  # Steady-state sweeps: every (m, ci) pair of a sweep is one run on its domain.
+  sweeps:
+    fig2: # Fig. 2 (and Figs. 1, 4, 5): m x CI grid on the square
+      domain: square
+      m: [0.5, 1.0, 1.5]
+      ci: [10, 100, 1000, 10000, 100000]
+    fig6: # Fig. 6: long domain, m = 0.5, unchannelled (CI = 10) to channelized (CI = 1e3)
+      domain: long
+      m: [0.5]
+      ci: [10, 100, 1000]
+  # D = 0 (the paper's variational limit, CI -> infinity): K a^m |grad h| = U solved exactly.
+  # Several seeds give different networks; the claims table checks the D = 0 identity, the
+  # m = 1 invariance of the mean elevation and the second variation on these.
+  no_diffusion:
+    domain: square
+    m: [0.5, 1.0, 1.5]
+    K: 0.01 # erodibility [m^(1-m) yr-1]
+    seeds: [1, 2, 3]
+  # K = 0 (no erosion): D lap h + U = 0, for the K = 0 functional of the claims table.
+  no_erosion:
+    domain: square
+
+ocn:
+  patience: 1000 # stop after this many consecutive proposals without improvement (paper)
+  initial: random # random spanning forest ("random") or steepest descent on a noisy pyramid
+  link_length: false # false: J = sum A^gamma (paper); true: weight by link length 1 or sqrt 2
+  lattices:
+    lattice30: { nx: 30, ny: 30 } # Fig. 3
+    lattice100: { nx: 100, ny: 100 } # Fig. 5
+  runs:
+    # gamma = 1 - m. Fig. 3c minimises with gamma < 0 (spirals); Fig. 5 maximises it (trees).
+    - { lattice: lattice30, gamma: 1.5, sense: min, seed: 1 } # Fig. 3a: shortest paths
+    - { lattice: lattice30, gamma: 0.5, sense: min, seed: 1 } # Fig. 3b: trees
+    - { lattice: lattice30, gamma: -0.5, sense: min, seed: 1 } # Fig. 3c: spirals
+    - { lattice: lattice100, gamma: 0.5, sense: min, seed: 1 } # Fig. 5a (m = 0.5)
+    - { lattice: lattice100, gamma: 0.5, sense: min, seed: 2 } # spread of beta over seeds
+    - { lattice: lattice100, gamma: 0.5, sense: min, seed: 3 }
+    - { lattice: lattice100, gamma: -0.5, sense: max, seed: 1 } # Fig. 5b (m = 1.5)
+
+figures:
+  formats: [pdf, png]
+  dpi: 200
+  fig1: { domain: square, m: 0.5, ci: 10000 } # 3-D view of a channelized steady state
+  fig3: { lattice: lattice30 } # every OCN run on this lattice, in config order
+  fig4: { domain: square, m: 0.5, ci: 1000 } # streamline / contour coordinates on a real surface
+  fig5: # OCN vs LEM a-distributions: LEM (domain, m, ci) vs the OCN with gamma = 1 - m
+    domain: square
+    ci: 100000
+    lattice: lattice100
+    m: [0.5, 1.5]
+  fig6: # long-domain profiles averaged over 100 m < x < 600 m; fields shown for two CI
+    x_range: [100.0, 600.0]
+    fields_ci: [10, 1000]

@@ -1,0 +1,57 @@
+# Tiny config for the end-to-end workflow tests: every rule and every figure in a few minutes on
+# 2 cores. For the documented full config, see config/config.yaml.
+seed: 7
+domains:
+  square:
+    nx: 25
+    ny: 25
+    dx: 4.0
+    length: 96.0
+  long:
+    nx: 57
+    ny: 17
+    dx: 6.0
+    length: 96.0
+lem:
+  D: 0.005
+  U: 0.01
+  solver:
+    tolerance: 1.0e-6
+    max_steps: 2000
+    max_wall_seconds: 300
+    perturbation: 1.0e-3
+  sweeps:
+    fig2:
+      domain: square
+      m: [0.5, 1.5]
+      ci: [10, 1000]
+    fig6:
+      domain: long
+      m: [0.5]
+      ci: [10, 100]
+  no_diffusion:
+    domain: square
+    m: [0.5, 1.0, 1.5]
+    K: 0.01
+    seeds: [1, 2]
+  no_erosion:
+    domain: square
+ocn:
+  patience: 200
+  initial: random
+  link_length: false
+  lattices:
+    small: { nx: 12, ny: 12 }
+  runs:
+    - { lattice: small, gamma: 1.5, sense: min, seed: 1 }
+    - { lattice: small, gamma: 0.5, sense: min, seed: 1 }
+    - { lattice: small, gamma: -0.5, sense: min, seed: 1 }
+    - { lattice: small, gamma: -0.5, sense: max, seed: 1 }
+figures:
+  formats: [pdf, png]
+  dpi: 80
+  fig1: { domain: square, m: 0.5, ci: 1000 }
+  fig3: { lattice: small }
+  fig4: { domain: square, m: 0.5, ci: 1000 }
+  fig5: { domain: square, ci: 1000, lattice: small, m: [0.5, 1.5] }
+  fig6: { x_range: [60.0, 276.0], fields_ci: [10, 100] }

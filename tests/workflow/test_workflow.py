@@ -1,0 +1,258 @@
+"""The Snakemake pipeline end to end on the tiny config (tests/workflow/config/config.yaml).
+
+Each test runs snakemake as a subprocess in a temporary working directory holding only a
+config/config.yaml, with the repository's Snakefile (-s), so results/, logs/ and figures/ land
+in the temporary directory.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from landvar import io
+
+pytestmark = pytest.mark.workflow
+
+REPO = Path(__file__).resolve().parents[2]
+TINY = Path(__file__).with_name("config") / "config.yaml"
+SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
+
+
+def snakemake(workdir: Path, *args: str, check: bool = True, timeout: float = 900):
+    env = dict(os.environ)
+    env.setdefault("NUMBA_CACHE_DIR", str(workdir.parent / "numba-cache"))
+    out = subprocess.run(
+        [*SNAKEMAKE, "-d", str(workdir), *args],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=timeout,
+    )
+    if check and out.returncode != 0:
+        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{out.stdout}\n{out.stderr}")
+    return out
+
+
+def make_workdir(root: Path, config: dict | None = None) -> Path:
+    work = root / "work"
+    (work / "config").mkdir(parents=True)
+    if config is None:
+        shutil.copy(TINY, work / "config" / "config.yaml")
+    else:
+        (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
+    return work
+
+
+def tiny_config() -> dict:
+    return yaml.safe_load(TINY.read_text())
+
+
+def planned_jobs(workdir: Path, *args: str) -> dict[str, int]:
+    """Jobs a dry run would execute, by rule (parsed from snakemake's job-stats table)."""
+    out = snakemake(workdir, "-n", "--cores", "1", *args)
+    counts: dict[str, int] = {}
+    text = out.stdout + out.stderr
+    in_table = False
+    for line in text.splitlines():
+        parts = line.split()
+        if parts[:2] == ["job", "count"]:
+            in_table = True
+            continue
+        if in_table:
+            if len(parts) == 2 and parts[1].isdigit():
+                if parts[0] == "total":
+                    break
+                counts[parts[0]] = int(parts[1])
+            elif parts and not set(parts[0]) <= {"-"}:
+                break
+    return counts
+
+
+@pytest.fixture(scope="module")
+def finished_run(tmp_path_factory) -> Path:
+    """One full run of the tiny config, shared by the tests that only read its outputs."""
+    work = make_workdir(tmp_path_factory.mktemp("run1"))
+    snakemake(work, "--cores", "2")
+    return work
+
+
+# --------------------------------------------------------------------------- static checks
+
+
+# landvar runs every rule in the one virtualenv its package is installed in (the CLI of an
+# installed package, see README); machines it targets have no conda, so per-rule conda
+# environments would be untested guesses. That is the one lint accepted.
+ACCEPTED_LINTS = {"Specify a conda environment or container for each rule."}
+
+
+def test_lint_is_clean(tmp_path: Path) -> None:
+    work = make_workdir(tmp_path)
+    out = snakemake(work, "--lint", check=False)
+    text = out.stdout + out.stderr
+    lints = {line.strip()[2:-1] for line in text.splitlines() if line.strip().startswith("* ")}
+    assert lints <= ACCEPTED_LINTS, text
+
+
+def test_dry_run_lists_the_expected_jobs(tmp_path: Path) -> None:
+    cfg = tiny_config()
+    work = make_workdir(tmp_path)
+    counts = planned_jobs(work)
+    sweeps = cfg["lem"]["sweeps"]
+    n_sweep = len({(s["domain"], m, c) for s in sweeps.values() for m in s["m"] for c in s["ci"]})
+    n_d0 = len(cfg["lem"]["no_diffusion"]["m"]) * len(cfg["lem"]["no_diffusion"]["seeds"])
+    n_lem = n_sweep + n_d0 + 1  # + the K = 0 run
+    n_ocn = len(cfg["ocn"]["runs"])
+    assert counts["lem_params"] == counts["lem_steady_state"] == counts["diagnose_lem"] == n_lem
+    assert counts["ocn_params"] == counts["ocn_optimise"] == counts["diagnose_ocn"] == n_ocn
+    for rule in (
+        "claims_table",
+        "fig1_surface_3d",
+        "fig2_lem_ci_sweep",
+        "fig3_ocn_gamma",
+        "fig4_coordinates",
+        "fig5_area_distribution",
+        "fig6_long_profiles",
+        "all",
+    ):
+        assert counts[rule] == 1, rule
+
+
+# --------------------------------------------------------------------------- bad configs
+
+
+@pytest.mark.parametrize(
+    ("edit", "key"),
+    [
+        (lambda c: c["domains"]["square"].__setitem__("nx", "many"), "nx"),
+        (lambda c: c["lem"].__setitem__("D", -0.005), "D"),
+        (lambda c: c["lem"].__setitem__("ci_vales", [1, 2]), "ci_vales"),
+        (lambda c: c["ocn"]["runs"][0].__setitem__("sense", "minimise"), "sense"),
+        (lambda c: c["lem"]["sweeps"]["fig2"].__setitem__("domain", "nowhere"), "domain"),
+    ],
+)
+def test_bad_config_fails_before_any_job(tmp_path: Path, edit, key: str) -> None:
+    cfg = tiny_config()
+    edit(cfg)
+    work = make_workdir(tmp_path, cfg)
+    out = snakemake(work, "--cores", "1", check=False)
+    assert out.returncode != 0
+    assert key in out.stdout + out.stderr
+    assert not (work / "results").exists() and not (work / "logs").exists()
+
+
+# --------------------------------------------------------------------------- full run
+
+
+def _nc_files(root: Path) -> list[Path]:
+    return sorted((root / "results").rglob("*.nc"))
+
+
+def test_full_run_outputs(finished_run: Path) -> None:
+    cfg = tiny_config()
+    files = _nc_files(finished_run)
+    assert files
+    for path in files:
+        ds = io.read_dataset(path)
+        for key in ("landvar_version", "landvar_git_commit", "params_sha256"):
+            assert key in ds.attrs, (path, key)
+        for name in ds.variables:
+            assert {"units", "long_name"} <= set(ds[name].attrs), (path, name)
+    for path in (finished_run / "results" / "lem").glob("*.nc"):
+        ds = io.read_dataset(path, kind="lem")
+        assert "config_sha256" in ds.attrs
+    for stem in (
+        "fig1_surface_3d",
+        "fig2_lem_ci_sweep",
+        "fig3_ocn_gamma",
+        "fig4_coordinates",
+        "fig5_area_distribution",
+        "fig6_long_profiles",
+    ):
+        for fmt in cfg["figures"]["formats"]:
+            figure = finished_run / "figures" / f"{stem}.{fmt}"
+            assert figure.stat().st_size > 1000, figure
+    claims = (finished_run / "figures" / "claims.md").read_text()
+    assert "| Claim | Paper | Measured | Tolerance | Verdict |" in claims
+    for log in (finished_run / "logs").rglob("*.log"):
+        assert "Traceback" not in log.read_text(), log
+
+
+def test_deleting_one_steady_state_reruns_it_and_its_dependents(
+    finished_run: Path, tmp_path: Path
+) -> None:
+    work = tmp_path / "copy"
+    shutil.copytree(finished_run, work, symlinks=True)
+    (work / "results" / "lem" / "square_m0.5_ci1e3.nc").unlink()
+    counts = planned_jobs(work)
+    assert counts.get("lem_steady_state") == 1, counts
+    counts.pop("lem_steady_state")
+    assert counts.pop("diagnose_lem") == 1
+    assert counts.pop("claims_table") == 1
+    assert counts.pop("all") == 1
+    # the case feeds figs 1, 2, 4 and 5 of the tiny config, and nothing else reruns
+    assert counts == {
+        "fig1_surface_3d": 1,
+        "fig2_lem_ci_sweep": 1,
+        "fig4_coordinates": 1,
+        "fig5_area_distribution": 1,
+    }
+    snakemake(work, "--cores", "2")
+    # the recomputed files are identical to the first run's: same config, same data
+    for rel in ("results/lem/square_m0.5_ci1e3.nc", "results/diagnostics/square_m0.5_ci1e3.nc"):
+        before, after = io.read_dataset(finished_run / rel), io.read_dataset(work / rel)
+        assert set(before.variables) == set(after.variables), rel
+        for name in before.variables:
+            np.testing.assert_array_equal(before[name].values, after[name].values, err_msg=rel)
+        assert before.attrs == after.attrs, rel
+
+
+def test_rerun_of_an_ocn_gives_identical_data(finished_run: Path, tmp_path: Path) -> None:
+    work = tmp_path / "copy"
+    shutil.copytree(finished_run, work, symlinks=True)
+    rel = "results/ocn/small_gamma0.5_min_seed1.nc"
+    (work / rel).unlink()
+    snakemake(work, "--cores", "2", rel)
+    assert (work / rel).read_bytes() == (finished_run / rel).read_bytes()
+
+
+def test_interrupted_run_leaves_nothing_a_rerun_trusts(tmp_path: Path) -> None:
+    work = make_workdir(tmp_path)
+    target = "results/lem/square_m0.5_ci1e3.nc"
+    snakemake(work, "--cores", "1", "results/params/lem/square_m0.5_ci1e3.nc")
+    env = dict(os.environ, NUMBA_CACHE_DIR=str(tmp_path / "numba-cache"))
+    proc = subprocess.Popen(
+        [*SNAKEMAKE, "-d", str(work), "--cores", "1", target],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=env,
+        start_new_session=True,
+    )
+    log = work / "logs" / "lem" / "square_m0.5_ci1e3.log"
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and not log.exists():
+        time.sleep(0.1)
+    time.sleep(0.5)
+    os.killpg(proc.pid, signal.SIGKILL)  # no chance to clean up: like a node dying
+    proc.wait()
+    assert not (work / target).exists()  # the job had not finished: nothing to trust
+    snakemake(work, "--cores", "1", target)
+    ds = io.read_dataset(work / target, kind="lem")
+    assert int(ds["converged"].values) == 1
+
+
+def test_report_builds(finished_run: Path) -> None:
+    out = snakemake(finished_run, "--report", "report.html", check=False, timeout=600)
+    assert out.returncode == 0, out.stdout + out.stderr
+    html = (finished_run / "report.html").read_text(errors="replace")
+    for name in ("fig2_lem_ci_sweep", "fig3_ocn_gamma", "claims.md"):
+        assert name in html, name

@@ -1,0 +1,312 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+description: >-
+  Configuration of the landvar pipeline (config/config.yaml). Every key has a description and a
+  default; unknown keys are rejected so that a typo fails before any job runs.
+type: object
+additionalProperties: false
+required: [domains, lem, ocn, figures]
+
+$defs:
+  positive_number:
+    type: number
+    exclusiveMinimum: 0
+  domain:
+    type: object
+    description: A rectangular grid whose edge nodes are outlets held at h = 0.
+    additionalProperties: false
+    required: [nx, ny, dx, length]
+    properties:
+      nx:
+        type: integer
+        minimum: 3
+        description: Number of nodes along x (columns).
+        default: 101
+      ny:
+        type: integer
+        minimum: 3
+        description: Number of nodes along y (rows).
+        default: 101
+      dx:
+        $ref: "#/$defs/positive_number"
+        description: Node spacing [m].
+        default: 1.0
+      length:
+        $ref: "#/$defs/positive_number"
+        description: >-
+          Length l of CI = K l^(m+1) / D [m]: the distance between the two h = 0 edges that set
+          the scale (science notes §1).
+        default: 100.0
+  number_list:
+    type: array
+    minItems: 1
+    uniqueItems: true
+
+properties:
+  seed:
+    type: integer
+    minimum: 0
+    description: Base seed; every random initial condition is derived from it and the case's seed.
+    default: 20201214
+
+  domains:
+    type: object
+    description: Named LEM domains (names are alphanumeric and appear in file names).
+    minProperties: 1
+    propertyNames:
+      pattern: "^[A-Za-z][A-Za-z0-9]*$"
+    additionalProperties:
+      $ref: "#/$defs/domain"
+    default: {}
+
+  lem:
+    type: object
+    description: Landscape evolution model runs (dh/dt = D lap h - K a^m |grad h| + U).
+    additionalProperties: false
+    required: [D, U, sweeps]
+    properties:
+      D:
+        type: number
+        exclusiveMinimum: 0
+        description: Soil diffusivity D [m2 yr-1] of the CI sweeps (K follows from CI).
+        default: 0.005
+      U:
+        $ref: "#/$defs/positive_number"
+        description: Uplift rate U [m yr-1].
+        default: 0.01
+      solver:
+        type: object
+        description: Steady-state solver settings.
+        additionalProperties: false
+        default: {}
+        properties:
+          tolerance:
+            $ref: "#/$defs/positive_number"
+            description: Converged when max |dh/dt| of the discrete equation <= tolerance * U.
+            default: 1.0e-6
+          max_steps:
+            type: integer
+            minimum: 1
+            description: Pseudo-time steps before the run stops unconverged (and says so).
+            default: 3000
+          max_wall_seconds:
+            $ref: "#/$defs/positive_number"
+            description: Wall-time limit of one run [s].
+            default: 900
+          perturbation:
+            type: number
+            minimum: 0
+            description: Amplitude of the seeded random initial surface [m].
+            default: 1.0e-3
+      sweeps:
+        type: object
+        description: Named steady-state sweeps; each (m, ci) pair is one run on the sweep's domain.
+        minProperties: 1
+        propertyNames:
+          pattern: "^[A-Za-z][A-Za-z0-9]*$"
+        default: {}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [domain, m, ci]
+          properties:
+            domain:
+              type: string
+              description: Name of a domain in `domains`.
+              default: square
+            m:
+              $ref: "#/$defs/number_list"
+              items: { $ref: "#/$defs/positive_number" }
+              description: Area exponents m of the erosion term.
+              default: [0.5]
+            ci:
+              $ref: "#/$defs/number_list"
+              items: { $ref: "#/$defs/positive_number" }
+              description: Channelization indices CI = K l^(m+1) / D.
+              default: [10]
+      no_diffusion:
+        type: object
+        description: D = 0 runs (the variational limit), K given directly, one run per m and seed.
+        additionalProperties: false
+        required: [domain, m, K, seeds]
+        properties:
+          domain:
+            type: string
+            description: Name of a domain in `domains`.
+            default: square
+          m:
+            $ref: "#/$defs/number_list"
+            items: { $ref: "#/$defs/positive_number" }
+            description: Area exponents m.
+            default: [0.5, 1.0, 1.5]
+          K:
+            $ref: "#/$defs/positive_number"
+            description: Erodibility K [m^(1-m) yr-1].
+            default: 0.01
+          seeds:
+            $ref: "#/$defs/number_list"
+            items: { type: integer, minimum: 0 }
+            description: Seeds of the random initial surfaces (each gives its own network).
+            default: [1, 2, 3]
+      no_erosion:
+        type: object
+        description: >-
+          K = 0 run (pure diffusion, the Poisson problem D lap h + U = 0) on one domain, for the
+          K = 0 functional of the claims table; D and U as above.
+        additionalProperties: false
+        required: [domain]
+        properties:
+          domain:
+            type: string
+            description: Name of a domain in `domains`.
+            default: square
+
+  ocn:
+    type: object
+    description: Optimal channel networks, J = sum over nodes of A^gamma, greedy optimisation.
+    additionalProperties: false
+    required: [lattices, runs]
+    properties:
+      patience:
+        type: integer
+        minimum: 1
+        description: Stop after this many consecutive proposals without improvement.
+        default: 1000
+      initial:
+        type: string
+        enum: [random, pyramid]
+        description: Initial network, a seeded random spanning forest or D8 descent on a noisy pyramid.
+        default: random
+      link_length:
+        type: boolean
+        description: Weight each node by its link length (1 or sqrt 2); the paper does not.
+        default: false
+      lattices:
+        type: object
+        description: Named lattices; perimeter nodes are outlets.
+        minProperties: 1
+        propertyNames:
+          pattern: "^[A-Za-z][A-Za-z0-9]*$"
+        default: {}
+        additionalProperties:
+          type: object
+          additionalProperties: false
+          required: [nx, ny]
+          properties:
+            nx:
+              type: integer
+              minimum: 3
+              description: Nodes along x.
+              default: 30
+            ny:
+              type: integer
+              minimum: 3
+              description: Nodes along y.
+              default: 30
+      runs:
+        type: array
+        description: One entry per optimisation.
+        minItems: 1
+        default: []
+        items:
+          type: object
+          additionalProperties: false
+          required: [lattice, gamma, sense]
+          properties:
+            lattice:
+              type: string
+              description: Name of a lattice in `lattices`.
+              default: lattice30
+            gamma:
+              type: number
+              description: Exponent gamma = 1 - m.
+              default: 0.5
+            sense:
+              type: string
+              enum: [min, max]
+              description: Minimise or maximise J (the paper maximises for gamma < 0).
+              default: min
+            seed:
+              type: integer
+              minimum: 0
+              description: Seed of the initial network and of the proposals.
+              default: 1
+
+  figures:
+    type: object
+    description: What the figures show and how they are rendered.
+    additionalProperties: false
+    properties:
+      formats:
+        type: array
+        items: { type: string, enum: [pdf, png, svg] }
+        minItems: 1
+        uniqueItems: true
+        description: File formats written for every figure.
+        default: [pdf, png]
+      dpi:
+        type: integer
+        minimum: 50
+        description: Resolution of raster formats [dots per inch].
+        default: 200
+      fig1:
+        type: object
+        description: Fig. 1, 3-D view of one steady state of a sweep.
+        additionalProperties: false
+        properties:
+          domain: { type: string, description: Domain of the case., default: square }
+          m: { $ref: "#/$defs/positive_number", description: Area exponent m., default: 0.5 }
+          ci: { $ref: "#/$defs/positive_number", description: Channelization index., default: 10000 }
+        default: {}
+      fig3:
+        type: object
+        description: Fig. 3, the OCNs of one lattice side by side (every run on it, config order).
+        additionalProperties: false
+        properties:
+          lattice: { type: string, description: Lattice whose runs are shown., default: lattice30 }
+        default: {}
+      fig4:
+        type: object
+        description: Fig. 4, curvilinear (streamline / contour) coordinates on a steady state.
+        additionalProperties: false
+        properties:
+          domain: { type: string, description: Domain of the case., default: square }
+          m: { $ref: "#/$defs/positive_number", description: Area exponent m., default: 0.5 }
+          ci: { $ref: "#/$defs/positive_number", description: Channelization index., default: 1000 }
+        default: {}
+      fig5:
+        type: object
+        description: >-
+          Fig. 5, a-distributions of OCN and LEM: for each m, the LEM steady state (domain, m, ci)
+          against the OCN on `lattice` with gamma = 1 - m, minimised for m < 1, maximised for m > 1.
+        additionalProperties: false
+        properties:
+          domain: { type: string, description: Domain of the LEM runs., default: square }
+          ci: { $ref: "#/$defs/positive_number", description: CI of the LEM runs., default: 100000 }
+          lattice: { type: string, description: Lattice of the OCN runs., default: lattice100 }
+          m:
+            type: array
+            items: { $ref: "#/$defs/positive_number" }
+            minItems: 1
+            description: Area exponents compared (one row of panels each).
+            default: [0.5, 1.5]
+        default: {}
+      fig6:
+        type: object
+        description: Fig. 6, mean elevation profiles of the long domain.
+        additionalProperties: false
+        properties:
+          x_range:
+            type: array
+            items: { type: number }
+            minItems: 2
+            maxItems: 2
+            description: Profiles average h over x in this range [m].
+            default: [100.0, 600.0]
+          fields_ci:
+            type: array
+            items: { $ref: "#/$defs/positive_number" }
+            minItems: 1
+            description: CI values whose normalized h fields are shown.
+            default: [10, 1000]
+        default: {}
+    default: {}
