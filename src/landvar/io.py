@@ -22,7 +22,8 @@ import math
 import os
 import subprocess
 import tempfile
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
 from dataclasses import dataclass
 from functools import lru_cache
 from pathlib import Path
@@ -207,6 +208,39 @@ def _encoding(ds: xr.Dataset) -> dict[str, dict[str, object]]:
     return enc
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+@contextmanager
+def atomic_output(path: str | os.PathLike[str]) -> Iterator[Path]:
+    """Yield a temporary path beside ``path``; on success it replaces ``path``, else vanishes.
+
+    The temporary name keeps the target's suffix (``.fig.x1y2.tmp.png``) so format-sniffing
+    writers (matplotlib) work, and the finished file gets ordinary permissions
+    (``0666 & ~umask``, not ``mkstemp``'s private 0600) so that collaborators and cluster
+    jobs of other users can read it.
+    """
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp_name = tempfile.mkstemp(
+        prefix=f".{target.stem}.", suffix=f".tmp{target.suffix}", dir=target.parent
+    )
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        yield tmp
+        with open(tmp, "rb+") as fh:
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
+        os.replace(tmp, target)
+    except BaseException:
+        tmp.unlink(missing_ok=True)
+        raise
+
+
 def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str], kind: str | None = None) -> Path:
     """Write ``ds`` to netCDF-4 at ``path`` atomically and return the path.
 
@@ -224,18 +258,8 @@ def write_dataset(ds: xr.Dataset, path: str | os.PathLike[str], kind: str | None
     if not kind:
         raise ValueError("write_dataset needs kind= (e.g. 'lem') or a landvar_kind attribute")
     ds = annotate(ds, str(kind))
-    target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    os.close(fd)
-    tmp = Path(tmp_name)
-    try:
+    with atomic_output(target) as tmp:
         ds.to_netcdf(tmp, engine="netcdf4", format="NETCDF4", encoding=_encoding(ds))
-        with open(tmp, "rb+") as fh:
-            os.fsync(fh.fileno())
-        os.replace(tmp, target)
-    except BaseException:
-        tmp.unlink(missing_ok=True)
-        raise
     return target
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import os
 from pathlib import Path
 
 import numpy as np
@@ -88,6 +89,7 @@ def test_failed_write_leaves_no_file_and_keeps_the_old_one(
         io.write_dataset(_dataset(), target, kind="lem")
     assert target.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == ["out.nc"]
+    assert target.stat().st_mode & 0o777 == 0o666 & ~_current_umask()
 
 
 def test_read_errors_are_clear(tmp_path: Path) -> None:
@@ -120,3 +122,9 @@ def test_read_errors_are_clear(tmp_path: Path) -> None:
 def test_write_needs_a_kind(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="kind"):
         io.write_dataset(_dataset(), tmp_path / "x.nc")
+
+
+def _current_umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask

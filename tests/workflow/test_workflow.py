@@ -192,28 +192,29 @@ def test_deleting_one_steady_state_reruns_it_and_its_dependents(
 ) -> None:
     work = tmp_path / "copy"
     shutil.copytree(finished_run, work, symlinks=True)
-    (work / "results" / "lem" / "square_m0.5_ci1e3.nc").unlink()
-    counts = planned_jobs(work)
-    assert counts.get("lem_steady_state") == 1, counts
-    counts.pop("lem_steady_state")
-    assert counts.pop("diagnose_lem") == 1
-    assert counts.pop("claims_table") == 1
-    assert counts.pop("all") == 1
-    # the case feeds figs 1, 2, 4 and 5 of the tiny config, and nothing else reruns
-    assert counts == {
-        "fig1_surface_3d": 1,
-        "fig2_lem_ci_sweep": 1,
-        "fig4_coordinates": 1,
-        "fig5_area_distribution": 1,
+    rel = "results/lem/square_m0.5_ci1e3.nc"
+    (work / rel).unlink()
+    # Snakemake leaves a missing intermediate alone while what it fed is up to date; asked for,
+    # it reruns exactly that job ...
+    assert planned_jobs(work, rel) == {"lem_steady_state": 1}
+    snakemake(work, "--cores", "1", rel)
+    # ... whose file is bit-identical to the first run's (same config, same data), so
+    # Snakemake (which records input checksums) finds its dependents up to date.
+    assert (work / rel).read_bytes() == (finished_run / rel).read_bytes()
+    assert planned_jobs(work) == {}
+    # A change that does alter one stage's inputs reruns exactly the affected runs and what
+    # depends on them: here the long domain's CI length changes its two runs' K.
+    cfg = yaml.safe_load((work / "config" / "config.yaml").read_text())
+    cfg["domains"]["long"]["length"] = 90.0
+    (work / "config" / "config.yaml").write_text(yaml.safe_dump(cfg))
+    assert planned_jobs(work) == {
+        "lem_params": 2,
+        "lem_steady_state": 2,
+        "diagnose_lem": 2,
+        "claims_table": 1,
+        "fig6_long_profiles": 1,
+        "all": 1,
     }
-    snakemake(work, "--cores", "2")
-    # the recomputed files are identical to the first run's: same config, same data
-    for rel in ("results/lem/square_m0.5_ci1e3.nc", "results/diagnostics/square_m0.5_ci1e3.nc"):
-        before, after = io.read_dataset(finished_run / rel), io.read_dataset(work / rel)
-        assert set(before.variables) == set(after.variables), rel
-        for name in before.variables:
-            np.testing.assert_array_equal(before[name].values, after[name].values, err_msg=rel)
-        assert before.attrs == after.attrs, rel
 
 
 def test_rerun_of_an_ocn_gives_identical_data(finished_run: Path, tmp_path: Path) -> None:

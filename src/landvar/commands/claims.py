@@ -4,9 +4,6 @@ from __future__ import annotations
 
 import argparse
 import logging
-import os
-import tempfile
-from pathlib import Path
 
 log = logging.getLogger("landvar.claims")
 
@@ -51,16 +48,6 @@ def run(args: argparse.Namespace) -> int:
         counts[r.verdict] = counts.get(r.verdict, 0) + 1
     log.info("%d claims: %s", len(rows), ", ".join(f"{v} {k}" for k, v in sorted(counts.items())))
     if args.markdown:
-        _write_text(
-            Path(args.markdown), "# Claims of the paper, measured\n\n" + render_markdown(rows)
-        )
+        with io.atomic_output(args.markdown) as tmp:
+            tmp.write_text("# Claims of the paper, measured\n\n" + render_markdown(rows))
     return 0
-
-
-def _write_text(path: Path, text: str) -> None:
-    """Write text atomically (temporary file in the same folder, then rename)."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
-    with os.fdopen(fd, "w") as fh:
-        fh.write(text)
-    os.replace(tmp, path)

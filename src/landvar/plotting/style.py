@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import os
-import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 
@@ -55,20 +54,11 @@ def hillshade(
 
 def save_figure(fig: Figure, paths: Iterable[str | os.PathLike[str]], dpi: int = 200) -> None:
     """Save ``fig`` to every path (format from the suffix), each atomically, then close it."""
+    from landvar.io import atomic_output
+
     for path in paths:
-        target = Path(path)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(
-            prefix=f".{target.stem}.", suffix=target.suffix, dir=target.parent
-        )
-        os.close(fd)
-        try:
-            with plt.rc_context(STYLE):
-                # No timestamps or creator versions in the files: same data, same bytes.
-                meta = {"pdf": {"CreationDate": None, "Producer": None}, "svg": {"Date": None}}
-                fig.savefig(tmp, dpi=dpi, metadata=meta.get(target.suffix[1:]))
-            os.replace(tmp, target)
-        except BaseException:
-            Path(tmp).unlink(missing_ok=True)
-            raise
+        with atomic_output(path) as tmp, plt.rc_context(STYLE):
+            # No timestamps or creator versions in the files: same data, same bytes.
+            meta = {"pdf": {"CreationDate": None, "Producer": None}, "svg": {"Date": None}}
+            fig.savefig(tmp, dpi=dpi, metadata=meta.get(Path(path).suffix[1:]))
     plt.close(fig)
