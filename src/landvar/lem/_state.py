@@ -16,7 +16,7 @@ from landvar.grid import RasterGrid
 from landvar.lem import _kernels
 from landvar.lem.params import LEMParams
 from landvar.routing import FlowRouting, route_dinf
-from landvar.routing._kernels import accumulate_kernel, topological_order
+from landvar.routing._kernels import accumulate_kernel
 from landvar.routing.dinf import FACET_CARDINAL_OFFSET, FACET_DIAGONAL_OFFSET
 
 #: Relative tolerance and restart length of GMRES for the area-coupled Newton system.
@@ -62,23 +62,12 @@ class Operators:
         return int(self.interior.size)
 
 
-@dataclass(frozen=True)
-class Network:
-    """Receivers, proportions, facets and topological order of a routed surface."""
-
-    receivers: NDArray[np.int64]
-    proportions: NDArray[np.float64]
-    facet: NDArray[np.int8]
-    order: NDArray[np.int64]
-
-
 @dataclass
 class State:
     """A surface with its routing, areas and residuals (flat arrays)."""
 
     h: NDArray[np.float64]
-    net: Network
-    routing: FlowRouting | None  # None on a frozen network
+    routing: FlowRouting
     area: NDArray[np.float64]  # contributing area A [m^2]
     am: NDArray[np.float64]  # a^m
     f_signed: NDArray[np.float64]  # residual with the signed slope [m/yr]
@@ -95,15 +84,15 @@ class State:
         return float(np.sqrt(np.mean(self.f_signed**2)))
 
 
-def _finish(h, net, routing, p: LEMParams, ops: Operators) -> State:
+def _finish(h, routing: FlowRouting, p: LEMParams, ops: Operators) -> State:
     grid = ops.grid
     cell = grid.cell_area.ravel()
-    area = accumulate_kernel(net.order, net.receivers, net.proportions, cell)
+    area = accumulate_kernel(routing.order, routing.receivers, routing.proportions, cell)
     am = (area / grid.dx) ** p.m
-    args = (h, grid.ny, grid.nx, grid.dx, p.D, p.K, p.U, am, net.facet, ops.off_c, ops.off_d)
+    args = (h, grid.ny, grid.nx, grid.dx, p.D, p.K, p.U, am, routing.facet, ops.off_c, ops.off_d)
     f = _kernels.residual(*args, False)
     f_signed = _kernels.residual(*args, True)
-    return State(h=h, net=net, routing=routing, area=area, am=am, f_signed=f_signed, f=f)
+    return State(h=h, routing=routing, area=area, am=am, f_signed=f_signed, f=f)
 
 
 def evaluate(h: NDArray[np.float64], p: LEMParams, ops: Operators) -> State | None:
@@ -115,30 +104,14 @@ def evaluate(h: NDArray[np.float64], p: LEMParams, ops: Operators) -> State | No
         # route_dinf's own consistency checks (e.g. pits left by the fill when elevations are
         # ~1e-308 and squared drops underflow); only a wild trial step gets there: reject it.
         return None
-    net = Network(routing.receivers, routing.proportions, routing.facet, routing.order)
-    return _finish(h, net, routing, p, ops)
-
-
-def evaluate_frozen(
-    h: NDArray[np.float64], facet: NDArray[np.int8], p: LEMParams, ops: Operators
-) -> State | None:
-    """State of ``h`` on a frozen network (facets given); None if the network has a cycle."""
-    grid = ops.grid
-    receivers, proportions = _kernels.facet_routing(
-        h, grid.ny, grid.nx, facet, ops.off_c, ops.off_d
-    )
-    order = topological_order(receivers)
-    if order.size != grid.size:
-        return None
-    net = Network(receivers, proportions, facet, order)
-    return _finish(h, net, None, p, ops)
+    return _finish(h, routing, p, ops)
 
 
 def system_matrix(state: State, p: LEMParams, ops: Operators, inv_dt: float) -> sp.csc_matrix:
     """``I/dt - J`` on the unknowns, J the Jacobian of the signed residual, areas frozen."""
     grid = ops.grid
     data = _kernels.system_values(
-        state.h, grid.ny, grid.nx, grid.dx, p.D, p.K, state.am, state.net.facet,
+        state.h, grid.ny, grid.nx, grid.dx, p.D, p.K, state.am, state.routing.facet,
         ops.off_c, ops.off_d, ops.slot_c, ops.slot_d, inv_dt, ops.pos, ops.indices.size,
     )  # fmt: skip
     return sp.csc_matrix((data, ops.indices, ops.indptr), shape=(ops.n, ops.n))
@@ -158,6 +131,67 @@ def factorize(mat: sp.csc_matrix):
     )
 
 
+class LinearSolver:
+    """Solves the step systems, refactorising only when an older LU is not good enough.
+
+    Once the network has nearly settled, one step's matrix ``I/dt - J`` differs from the
+    previous one only through the drift of slopes and areas and a few facet changes, so the LU
+    of an earlier step is an excellent preconditioner: GMRES with it (relative tolerance
+    ``rtol``, at most ``max_iter`` iterations) costs a few triangular solves instead of a
+    factorisation (~40 ms at 1e4 unknowns, ~300 ms at 7e4). A fresh LU is made whenever the
+    caller does not allow reuse, more than ``max_flips`` facets differ from those of the
+    factorised matrix, the LU is ``max_age`` solves old, or GMRES misses the tolerance.
+    """
+
+    def __init__(
+        self, rtol: float = 1e-6, max_iter: int = 10, max_age: int = 25, max_flips: int = 20
+    ) -> None:
+        self.rtol = rtol
+        self.max_iter = max_iter
+        self.max_age = max_age
+        self.max_flips = max_flips
+        self.lu = None
+        self.facet: NDArray[np.int8] | None = None
+        self.age = 0
+        self.factorizations = 0
+        self.reused = 0
+
+    def _refresh(self, mat, facet: NDArray[np.int8]):
+        self.lu = factorize(mat)
+        self.facet = facet
+        self.age = 0
+        self.factorizations += 1
+        return self.lu
+
+    def _usable(self, facet: NDArray[np.int8]) -> bool:
+        return (
+            self.lu is not None
+            and self.age < self.max_age
+            and int(np.count_nonzero(facet != self.facet)) <= self.max_flips
+        )
+
+    def solve(self, mat, rhs: NDArray[np.float64], facet: NDArray[np.int8], reuse: bool):
+        """``mat^-1 rhs``; ``facet`` is the network ``mat`` was built on."""
+        if reuse and self._usable(facet):
+            self.age += 1
+            n = rhs.size
+            pre = LinearOperator((n, n), matvec=self.lu.solve, dtype=np.float64)
+            x, info = gmres(
+                mat, rhs, x0=self.lu.solve(rhs), M=pre, rtol=self.rtol,
+                restart=self.max_iter, maxiter=1,
+            )  # fmt: skip
+            if info == 0:
+                self.reused += 1
+                return x
+        return self._refresh(mat, facet).solve(rhs)
+
+    def preconditioner(self, mat, facet: NDArray[np.int8], reuse: bool):
+        """An LU of ``mat`` or, if allowed and usable, of a recent similar matrix."""
+        if reuse and self._usable(facet):
+            return self.lu
+        return self._refresh(mat, facet)
+
+
 def coupled_solve(state: State, p: LEMParams, ops: Operators, mat, lu, rhs):
     """Solve ``(mat - J_area) x = rhs`` by GMRES, preconditioned with ``lu`` (LU of ``mat``).
 
@@ -167,7 +201,7 @@ def coupled_solve(state: State, p: LEMParams, ops: Operators, mat, lu, rhs):
     ``info`` as :func:`scipy.sparse.linalg.gmres`.
     """
     grid = ops.grid
-    net = state.net
+    net = state.routing
     inside = ops.interior
     slope = _kernels.erosion_slope(
         state.h, grid.ny, grid.nx, grid.dx, net.facet, ops.off_c, ops.off_d, True

@@ -23,7 +23,7 @@ io.register(
     "dt_history",
     ("step",),
     "yr",
-    "pseudo-time step of each accepted step (inf: Newton step on a frozen network, D = 0 sweep)",
+    "pseudo-time step of each accepted step (inf: D = 0 sweep)",
 )
 io.register("max_residual", (), "1", "final max|R|/U over the grid")
 io.register("converged", (), "1", "1 if max|R| <= tol U was reached, else 0")
@@ -64,6 +64,10 @@ class LEMResult:
         ``"ptc"``, ``"newton"`` (K = 0) or ``"d0-sweep"`` (D = 0).
     wall_time : float
         Wall time of the run [s].
+    coupled_steps : int
+        Accepted steps that used the area-coupled Jacobian.
+    factorizations : int
+        Sparse LU factorisations made.
     """
 
     params: LEMParams
@@ -82,6 +86,8 @@ class LEMResult:
     stop_reason: str
     method: str
     wall_time: float
+    coupled_steps: int = 0
+    factorizations: int = 0
 
     @property
     def mean_elevation(self) -> float:
@@ -124,6 +130,7 @@ class LEMResult:
             stop_reason=self.stop_reason,
             solver_method=self.method,
             rejected_steps=int(self.rejected_steps),
+            coupled_steps=int(self.coupled_steps),
             channelization_index=float(self.params.ci()),
         )
         return io.attach_parameters(ds, self.params.to_dict())

@@ -9,10 +9,23 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   recomputed from the current surface and ``J`` the sparse Jacobian of ``F`` with the routing
   (facets and areas) frozen: the 5-point Laplacian plus the facet slope's dependence on the
   node and its two facet nodes. ``dt`` follows switched evolution relaxation (SER,
-  ``dt_new = dt * ||F_old|| / ||F_new||``, RMS norm, growth capped at ``dt_growth`` per step)
-  up to ``dt_max`` (1e15 yr by default), so the last steps are Newton steps on the true residual.
-  A step whose residual is not finite or has grown more than ``REJECT_GROWTH`` times is
-  rejected and retried with a quarter of the step.
+  ``dt_new = dt * ||F_old|| / ||F_new||``, RMS norm of the residual), but grows at least by
+  ``MIN_GROWTH`` and at most by ``dt_growth`` per step, up to ``dt_max`` (1e15 yr by default):
+  the last steps are Newton steps on the true residual.
+  Once ``dt`` is far beyond the physical time scales and the residual is small (the network has
+  settled), each step first tries the *area-coupled* Newton step, whose Jacobian also holds the
+  dependence of the areas on ``h`` through the D-infinity split (``_state.coupled_solve``); it
+  is kept if it lowers the RMS residual, otherwise the frozen-area step is taken and the coupled
+  one rested for a few steps. The coupled step turns the linear tail of the frozen-area
+  iteration into a quadratic one; it is not used earlier because its Jacobian has near-neutral
+  modes (channelisation feedback) while the network still changes, where its steps overshoot
+  and, measured, steered some runs into states they could not leave.
+  Steps are never rejected for raising the residual, only for being unusable (non-finite,
+  unroutable): the D-infinity areas jump where a node's steepest facet switches, the iteration
+  can settle onto such a switch (a ridge node with two options of equal slope to the last
+  bit), and there every step flips the node and raises the residual; rejecting those steps
+  pinned runs forever (measured: m = 1.5, CI = 100 at max|R|/U = 1e-3; m = 0.5, CI = 1e4 at
+  3e-2), accepting them lets the network move on.
 - ``K = 0``: the Poisson problem ``D lap(h) + U = 0`` is linear and its Jacobian exact, so the
   same iteration is run with ``dt = dt_max`` from the first step (Newton: one step, one check).
 - ``D = 0``: ``K a^m S = U`` is solved node by node from the outlets up (receivers before
@@ -26,6 +39,10 @@ iteration uses the *signed* slope of the routed facet on the model elevation (se
 Laplacian is >= 0 and the signed slope <= 0, so the signed ``F >= U > 0`` there; a zero of the
 signed residual therefore has no pits, is routed on itself, and every routed facet descends
 (``s > 0``), where signed and physical slopes agree.
+
+Steady states at high CI are not unique: the state reached depends on the seed and on the
+path (dt policy, continuation); it is defined by its residual, and the seed and history are
+part of its provenance.
 """
 
 from __future__ import annotations
@@ -40,11 +57,11 @@ from numpy.typing import ArrayLike, NDArray
 
 from landvar.lem import _kernels
 from landvar.lem._state import (
+    LinearSolver,
     Operators,
     State,
     coupled_solve,
     evaluate,
-    factorize,
     system_matrix,
 )
 from landvar.lem.params import LEMParams
@@ -65,7 +82,7 @@ MAX_REJECTIONS = 30
 #: the network has nearly settled. After a coupled step that did not lower the RMS residual,
 #: COUPLED_COOLDOWN frozen-area steps follow before the next try.
 COUPLED_AT = 1e4
-COUPLED_RESIDUAL = 1e-2
+COUPLED_RESIDUAL = 1e-4
 COUPLED_COOLDOWN = 5
 
 ProgressCallback = Callable[..., None]
@@ -123,6 +140,7 @@ class _Run:
         self.rejected = 0
         self.coupled_tried = 0
         self.coupled_accepted = 0
+        self.linear: LinearSolver | None = None
 
     def record(self, state: State, dt: float) -> None:
         residual = state.max_residual / self.params.U
@@ -144,8 +162,6 @@ class _Run:
     def result(self, state: State, converged: bool, reason: str, method: str) -> LEMResult:
         p = self.params
         grid = p.grid
-        if state.routing is None:  # a frozen-network state: report it routed on itself
-            state = evaluate(state.h, p, Operators.build(grid)) or state
         wall = time.monotonic() - self.start
         if self.progress is not None:
             self.progress(
@@ -172,6 +188,8 @@ class _Run:
             stop_reason=reason,
             method=method,
             wall_time=wall,
+            coupled_steps=self.coupled_accepted,
+            factorizations=self.linear.factorizations if self.linear is not None else 0,
         )
 
 
@@ -194,14 +212,16 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         return run.result(state, True, "initial state already satisfies the tolerance", method)
     rejections = 0
     cooldown = 0
+    linear = run.linear = LinearSolver()
     coupled_dt = min(COUPLED_AT * p.relaxation_time(), p.dt_max)
     while True:
         reason = run.limit_reason()
         if reason:
             return run.result(state, False, reason, method)
         mat = system_matrix(state, p, ops, 1.0 / dt)
-        lu = factorize(mat)
         rhs = state.f_signed[inside]
+        facet = state.routing.facet
+        reuse = dt >= coupled_dt
         new = None
         use_coupled = (
             p.K > 0
@@ -211,6 +231,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         )
         if use_coupled:
             run.coupled_tried += 1
+            lu = linear.preconditioner(mat, facet, reuse)
             new = _trial(state, coupled_solve(state, p, ops, mat, lu, rhs)[0], p, ops)
             if new is None or not (new.rms_signed < state.rms_signed):
                 new = None
@@ -220,7 +241,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         else:
             cooldown = max(cooldown - 1, 0)
         if new is None:
-            new = _trial(state, lu.solve(rhs), p, ops)
+            new = _trial(state, linear.solve(mat, rhs, facet, reuse), p, ops)
         if new is None:
             run.rejected += 1
             rejections += 1
@@ -265,7 +286,7 @@ def _solve_d0(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResul
             return run.result(state, False, reason.replace("step limit", "sweep limit"), method)
         h = state.h.copy()
         _kernels.d0_sweep(
-            h, state.net.order, state.net.facet, state.am, grid.ny, grid.nx, grid.dx,
+            h, state.routing.order, state.routing.facet, state.am, grid.ny, grid.nx, grid.dx,
             p.K, p.U, ops.off_c, ops.off_d,
         )  # fmt: skip
         new = evaluate(h, p, ops)
@@ -294,7 +315,7 @@ def solve_steady_state(
         set to 0. Default: the seeded random perturbation of :func:`initial_surface`.
     progress : callable, optional
         Called after every accepted step as ``progress(step=, t=, dt=, residual=)`` (residual =
-        max|R|/U; dt = inf for Newton steps on a frozen network and for D = 0 sweeps) and once
+        max|R|/U; dt = inf for D = 0 sweeps) and once
         more at the end with ``final=True``.
 
     Returns
