@@ -186,9 +186,12 @@ def d0_sweep(h, order, facet, am, ny, nx, dx, K, U, off_c, off_d):
     - ``sigma dx >= sqrt(2) d2``:  ``e0 = e1 + sqrt((sigma dx)^2 - d2^2)``  (0 <= r <= pi/4)
     - otherwise:                   ``e0 = e2 + sqrt(2) sigma dx``    (r = pi/4)
 
-    The three branches agree where they meet, and each satisfies its own case condition, so the
-    facet slope of the result is exactly ``sigma``. ``order`` lists donors before receivers;
-    it is walked backwards.
+    The three branches agree where they meet and each satisfies its own case condition, so the
+    node's facet slope is exactly ``sigma`` for the facet nodes' elevations at the time it is
+    visited. ``order`` lists donors before receivers and is walked backwards, so the receivers
+    are final by then; a facet node that receives nothing (the diagonal when r = 0, the
+    cardinal when r = pi/4) may still move afterwards and change the node's clipping case.
+    That, and the routing of the new surface, are what the repeated sweeps settle.
     """
     for t in range(order.size - 1, -1, -1):
         i = order[t]

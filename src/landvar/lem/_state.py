@@ -192,13 +192,14 @@ class LinearSolver:
         return self._refresh(mat, facet)
 
 
-def coupled_solve(state: State, p: LEMParams, ops: Operators, mat, lu, rhs):
-    """Solve ``(mat - J_area) x = rhs`` by GMRES, preconditioned with ``lu`` (LU of ``mat``).
+def coupled_operator(state: State, p: LEMParams, ops: Operators, mat) -> LinearOperator:
+    """``mat - J_area`` as a linear operator on the unknowns.
 
     ``J_area v = -K m a^(m-1) s dA(v)/dx`` is the dependence of the erosion term on ``h``
     through the D-infinity split within each node's facet (``dA = accumulate(dP^T A)``, see
-    ``_kernels.angle_source``); one product costs one accumulation. Returns ``(x, info)``,
-    ``info`` as :func:`scipy.sparse.linalg.gmres`.
+    ``_kernels.angle_source``); one product costs one accumulation. With ``mat = I/dt - J``
+    (:func:`system_matrix`) this is ``I/dt`` minus the full Jacobian of the residual with the
+    facet choices fixed.
     """
     grid = ops.grid
     net = state.routing
@@ -211,17 +212,28 @@ def coupled_solve(state: State, p: LEMParams, ops: Operators, mat, lu, rhs):
     full = np.zeros(grid.size)
 
     def matvec(v):
-        full[inside] = v
+        full[inside] = np.ravel(v)
         src = _kernels.angle_source(
             state.h, grid.ny, grid.nx, net.receivers, net.proportions, net.facet,
             state.area, ops.off_c, ops.off_d, full,
         )  # fmt: skip
         d_area = accumulate_kernel(net.order, net.receivers, net.proportions, src)
-        return mat @ v + coef * d_area[inside]
+        return mat @ np.ravel(v) + coef * d_area[inside]
 
+    return LinearOperator((ops.n, ops.n), matvec=matvec, dtype=np.float64)
+
+
+def coupled_solve(state: State, p: LEMParams, ops: Operators, mat, lu, rhs):
+    """Solve ``(mat - J_area) x = rhs`` (:func:`coupled_operator`) by GMRES.
+
+    Preconditioned with ``lu``, an LU of ``mat`` or of a similar recent matrix, and started
+    from ``lu``'s solution. Returns ``(x, info)``, ``info`` as
+    :func:`scipy.sparse.linalg.gmres` (> 0: not converged; the caller judges the step by the
+    residual it gives).
+    """
     n = ops.n
-    op = LinearOperator((n, n), matvec=matvec, dtype=np.float64)
     pre = LinearOperator((n, n), matvec=lu.solve, dtype=np.float64)
     return gmres(
-        op, rhs, x0=lu.solve(rhs), M=pre, rtol=GMRES_RTOL, restart=GMRES_RESTART, maxiter=1
-    )
+        coupled_operator(state, p, ops, mat), rhs, x0=lu.solve(rhs), M=pre, rtol=GMRES_RTOL,
+        restart=GMRES_RESTART, maxiter=1,
+    )  # fmt: skip

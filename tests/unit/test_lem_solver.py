@@ -1,0 +1,249 @@
+"""Steady states of the LEM against closed forms and exact grid identities (notes §3, §5),
+plus the solver's contract: determinism, limits, pits, continuation, the netCDF layout."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.special import dawsn
+
+from landvar import io
+from landvar.lem import (
+    LEMParams,
+    initial_surface,
+    params_from_dataset,
+    solve_steady_state,
+    steady_state_residual,
+)
+from landvar.routing import route_dinf, specific_catchment_area
+
+D, U = 0.005, 0.01  # the paper's values [m^2/yr], [m/yr]
+
+
+def _numpy_residual(h, p):
+    """R = D lap(h) - K a^m S + U from the routing module's own slope and area (independent
+    of the LEM kernels)."""
+    grid = p.grid
+    routing = route_dinf(h, grid)
+    a = specific_catchment_area(h, grid.dx)
+    lap = np.zeros_like(h)
+    lap[1:-1, 1:-1] = (
+        h[2:, 1:-1] + h[:-2, 1:-1] + h[1:-1, 2:] + h[1:-1, :-2] - 4 * h[1:-1, 1:-1]
+    ) / grid.dx**2
+    r = p.D * lap - p.K * a**p.m * routing.slope.reshape(grid.shape) + p.U
+    r[grid.is_outlet] = 0.0
+    return r, routing
+
+
+# --------------------------------------------------------------------------- K = 0
+
+
+def test_poisson_square_mean_elevation():
+    # -lap u = 1 on the unit square has mean 0.0351442537 (series solution, notes §5), so the
+    # l x l square has mean h = 0.0351442537 U l^2 / D. The 5-point Laplacian is O(dx^2): at
+    # l/dx = 100 the trapezoid mean is 3.3e-4 below (measured), inside the 0.1 % asked for.
+    p = LEMParams(nx=101, ny=101, dx=1.0, m=0.5, K=0.0, D=D, U=U)
+    r = solve_steady_state(p)
+    assert r.converged and r.steps == 1 and r.method == "newton"
+    expect = 0.0351442537 * U * 100.0**2 / D
+    assert r.mean_elevation == pytest.approx(expect, rel=1e-3)
+    assert r.mean_elevation == pytest.approx(r.elevation.sum() / 100.0**2, rel=1e-15)
+    resid, _ = _numpy_residual(r.elevation, p)
+    assert np.abs(resid).max() <= p.tol * U
+
+
+# --------------------------------------------------------------------------- D = 0
+
+
+@pytest.fixture(scope="module", params=[0.5, 1.0, 1.5])
+def d0_state(request):
+    m = request.param
+    # tol 1e-11: the exact identities below are then limited by the residual, ~1e-11 relative
+    p = LEMParams(nx=41, ny=37, dx=2.0, m=m, K=2e-3, D=0.0, U=U, tol=1e-11, seed=3)
+    return p, solve_steady_state(p)
+
+
+def test_d0_balances_erosion_and_uplift_at_every_node(d0_state):
+    p, r = d0_state
+    assert r.converged, r.stop_reason
+    assert r.method == "d0-sweep" and r.steps > 1
+    resid, routing = _numpy_residual(r.elevation, p)
+    # K a^m S = U to tol at every interior node; the routing's slope (sqrt of squares) and the
+    # solver's (hypot) differ by a few ulps, i.e. ~1e-15 U, far below tol = 1e-11
+    inside = ~p.grid.is_outlet
+    assert np.abs(resid[inside]).max() <= p.tol * U * (1 + 1e-3)
+    assert routing.n_pits == 0 and (routing.slope.reshape(p.grid.shape)[inside] > 0).all()
+
+
+def test_d0_exact_grid_identity(d0_state):
+    # sum cell_area h = (U/K) dx^2 sum a^(1-m) F, F = cos r + (4 r/pi) sin r (notes §3): exact
+    # for any D-infinity routed surface with K a^m S = U; the residual bound 1e-11 U makes the
+    # two sides agree to ~1e-11 relative, far inside the 1e-8 asked for.
+    p, r = d0_state
+    grid = p.grid
+    routing = route_dinf(r.elevation, grid)
+    angle = routing.angle.reshape(grid.shape)
+    a = specific_catchment_area(r.elevation, grid.dx)
+    inside = ~grid.is_outlet
+    f = np.cos(angle) + (4 * angle / np.pi) * np.sin(angle)
+    lhs = np.sum(grid.cell_area * r.elevation)
+    rhs = (p.U / p.K) * grid.dx**2 * np.sum(a[inside] ** (1 - p.m) * f[inside])
+    assert lhs == pytest.approx(rhs, rel=1e-8)
+    if p.m == 1.0:
+        # m = 1: a^0 = 1, so K mean(h)/U = mean(F) over the interior nodes
+        assert p.K * r.elevation[inside].mean() / p.U == pytest.approx(f[inside].mean(), rel=1e-8)
+
+
+# --------------------------------------------------------------------------- stripe
+
+
+def _stripe_error(ny):
+    """Max relative deviation of the x-averaged middle profile of a long stripe from the
+    closed form (notes §5, m = 1): h = (U l^2/D) H(xi), H(xi) = int_xi^1/2 S, S(xi) =
+    sqrt(2/CI) dawsn(xi sqrt(CI/2)), xi = distance from the divide / l."""
+    ell, ci = 100.0, 10.0  # CI = 10: well below the stripe's threshold (~37 for m = 1)
+    dx = ell / (ny - 1)
+    nx = 6 * (ny - 1) + 1  # 600 m long: the short ends' influence decays over ~l
+    p = LEMParams.from_ci(ci, length=ell, nx=nx, ny=ny, dx=dx, m=1.0, D=D, U=U, tol=1e-9)
+    r = solve_steady_state(p)
+    assert r.converged, r.stop_reason
+
+    def big_h(xi):
+        return quad(lambda s: math.sqrt(2 / ci) * dawsn(s * math.sqrt(ci / 2)), xi, 0.5)[0]
+
+    xi = np.abs(p.grid.y - ell / 2) / ell
+    ref = np.array([big_h(x) for x in xi]) * U * ell**2 / D
+    middle = slice(nx // 2 - (ny - 1) // 2, nx // 2 + (ny - 1) // 2 + 1)  # x in [250, 350] m
+    profile = r.elevation[:, middle].mean(axis=1)
+    return np.abs(profile - ref).max() / ref.max()
+
+
+def test_stripe_reproduces_the_one_dimensional_profile_to_first_order():
+    # Discretisation error, derived: along a 1-D D-infinity flow line a_num = a + dx/2 (notes
+    # §3, plane) and the facet slope is the one-sided difference (h_i - h_receiver)/dx, so the
+    # erosion term K a S is the continuum one evaluated dx/2 downstream of the node: the error
+    # is first order, O(dx/l). Divide nodes drain wholly to one side (a tie broken by the
+    # noise), also an O(dx) effect. Measured: 5.2 % at l/dx = 20, 2.6 % at 40, 1.36 % at 80
+    # (ratios 1.97, 1.93): err ~ 1.05 dx/l. Checked: the error at l/dx = 40 is below 3 %
+    # and halves with dx (ratio in [1.7, 2.3]).
+    coarse = _stripe_error(21)
+    fine = _stripe_error(41)
+    assert fine < 0.03
+    assert 1.7 < coarse / fine < 2.3
+
+
+# --------------------------------------------------------------------------- policy, seeds
+
+
+def test_unchannelled_state_does_not_depend_on_the_dt_policy():
+    # CI = 10 (unchannelled). Two pseudo-time policies: SER growth capped at x10 and at
+    # x1.25 per step (different paths: 37 vs ~45 steps). Converged states differ by
+    # dh ~ |J^-1| |R_a - R_b| <= (0.0737 l^2/D) 2 tol U (the torsion bound of the Poisson
+    # part, 0.0737 = max of -lap w = 1 on the unit square) = 3 tol max(h) here; allowed
+    # 10 tol max(h) (measured ~0.01 tol). Note: a different *first* dt can select another
+    # discrete state (the D-infinity divide nodes are bistable; 0.2 % apart, measured), so
+    # the policies here share dt_initial.
+    base = dict(nx=41, ny=41, dx=2.5, m=0.5, D=D, U=U, tol=1e-10)
+    a = solve_steady_state(LEMParams.from_ci(10.0, **base, dt_growth=10.0))
+    b = solve_steady_state(LEMParams.from_ci(10.0, **base, dt_growth=1.25))
+    assert a.converged and b.converged
+    assert not np.array_equal(a.dt_history[: b.steps], b.dt_history[: a.steps])
+    top = a.elevation.max()
+    assert np.abs(a.elevation - b.elevation).max() <= 10 * 1e-10 * top
+
+
+def test_same_params_give_identical_arrays():
+    p = LEMParams.from_ci(300.0, nx=31, ny=29, dx=2.0, m=1.0, D=D, U=U, seed=12)
+    a = solve_steady_state(p)
+    b = solve_steady_state(p)
+    assert a.converged
+    assert np.array_equal(a.elevation, b.elevation)
+    assert np.array_equal(a.specific_catchment_area, b.specific_catchment_area)
+    assert np.array_equal(a.residual_history, b.residual_history)
+    assert np.array_equal(a.dt_history, b.dt_history)
+    c = solve_steady_state(p.replace(seed=13))
+    assert not np.array_equal(a.elevation, c.elevation)
+    # the reported residual is the residual of the state (independent evaluation)
+    resid, _ = _numpy_residual(a.elevation, p)
+    assert np.abs(resid).max() / U == pytest.approx(a.residual, rel=1e-6, abs=1e-12)
+    np.testing.assert_allclose(
+        steady_state_residual(a.elevation, p), a.residual_field, rtol=0, atol=1e-16
+    )
+
+
+# --------------------------------------------------------------------------- pits
+
+
+def test_interior_pits_of_the_initial_surface_do_not_stall_dt():
+    # 12 single-node pits 0.5 m deep and a 5 x 5 closed depression 1 m deep on top of the
+    # seeded noise (1e-3 m): the routing starts on a filled copy. The pits must fill and dt
+    # must keep growing into the Newton regime; the run is capped at 300 steps (measured:
+    # 120 with pits, 71 without), so a stall fails the test.
+    p = LEMParams.from_ci(100.0, nx=41, ny=41, dx=2.5, m=0.5, D=D, U=U, max_steps=300)
+    h0 = initial_surface(p)
+    rng = np.random.default_rng(11)
+    h0[rng.integers(3, 38, 12), rng.integers(3, 38, 12)] = -0.5
+    h0[15:20, 22:27] = -1.0
+    assert route_dinf(h0, p.grid).n_pits >= 12
+    r = solve_steady_state(p, initial=h0)
+    assert r.converged, r.stop_reason
+    assert r.routing.n_pits == 0
+    assert r.dt_history.max() >= 1e6 * p.relaxation_time()
+    assert (np.diff(np.log(r.dt_history[:40])) > 0).all()  # grew at every early step
+
+
+# --------------------------------------------------------------------------- contract
+
+
+def test_limits_give_unconverged_results_with_a_reason():
+    p = LEMParams.from_ci(1e3, nx=21, ny=21, dx=5.0, m=0.5, D=D, U=U, max_steps=3)
+    r = solve_steady_state(p)
+    assert not r.converged and r.steps == 3 and "max_steps=3" in r.stop_reason
+    assert r.residual > p.tol
+    r = solve_steady_state(p.replace(max_steps=100, max_wall_time=1e-9))
+    assert not r.converged and "wall-time" in r.stop_reason
+    q = LEMParams(nx=21, ny=21, dx=5.0, m=0.5, K=1e-3, D=0.0, U=U, max_steps=2)
+    r = solve_steady_state(q)
+    assert not r.converged and "sweep limit" in r.stop_reason
+
+
+def test_continuation_from_a_steady_state_and_bad_initial():
+    p = LEMParams.from_ci(100.0, nx=21, ny=25, dx=4.0, m=1.5, D=D, U=U)
+    first = solve_steady_state(p)
+    again = solve_steady_state(p, initial=first.elevation)
+    assert again.converged and again.steps == 0
+    assert np.array_equal(again.elevation, first.elevation)
+    nearby = solve_steady_state(p.replace(K=p.K * 1.05), initial=first.elevation)
+    assert nearby.converged and nearby.steps < first.steps
+    with pytest.raises(ValueError, match="initial has shape"):
+        solve_steady_state(p, initial=np.zeros((3, 3)))
+    with pytest.raises(ValueError, match="initial contains NaN"):
+        solve_steady_state(p, initial=np.full(p.grid.shape, np.nan))
+    with pytest.raises(ValueError, match="params must be a LEMParams"):
+        solve_steady_state({"nx": 3})
+
+
+def test_progress_callback_sees_every_step():
+    p = LEMParams.from_ci(10.0, nx=21, ny=21, dx=5.0, m=1.0, D=D, U=U)
+    calls = []
+    r = solve_steady_state(p, progress=lambda **kw: calls.append(kw))
+    assert [c["step"] for c in calls[:-1]] == list(range(1, r.steps + 1))
+    assert calls[-1]["final"] is True and calls[-1]["residual"] == r.residual
+    assert all({"step", "t", "dt", "residual"} <= set(c) for c in calls)
+
+
+def test_dataset_round_trip(tmp_path):
+    p = LEMParams.from_ci(100.0, nx=21, ny=17, dx=5.0, m=0.5, D=D, U=U, seed=4)
+    r = solve_steady_state(p)
+    ds = r.to_dataset()
+    assert ds["elevation"].dims == ("y", "x")
+    np.testing.assert_array_equal(ds["x"].values, p.grid.x)
+    path = io.write_dataset(ds, tmp_path / "lem.nc", kind="lem")
+    back = io.read_dataset(path, kind="lem")
+    np.testing.assert_array_equal(back["elevation"].values, r.elevation)
+    np.testing.assert_array_equal(back["residual_history"].values, r.residual_history)
+    assert int(back["converged"]) == 1 and int(back["steps"]) == r.steps
+    assert params_from_dataset(back) == p
+    assert back.attrs["stop_reason"] == r.stop_reason
+    assert back["elevation"].attrs["units"] == "m"
