@@ -17,6 +17,8 @@ from collections.abc import Sequence
 #: subcommand -> (module under landvar.commands, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
     "route": ("route", "D-infinity routing and catchment area of an elevation field"),
+    "lem": ("lem", "steady state of the landscape evolution model (D-infinity, implicit)"),
+    "lem-params": ("lem_params", "write a LEM parameter file for `landvar lem --params`"),
 }
 
 
