@@ -1,0 +1,201 @@
+"""Benchmark of the LEM steady-state solver on the paper's domains (issue 3).
+
+Runs, single-threaded, from the seeded random initial surface (no continuation):
+
+- the 100 m x 100 m square (101 x 101 nodes, l = 100 m) for m in {0.5, 1, 1.5} and
+  CI in {10, 1e2, 1e3, 1e4, 1e5};
+- the 700 m x 100 m stripe (701 x 101 nodes, l = 100 m between the long edges) for m = 0.5
+  and CI in {10, 1e2, 1e3};
+
+with D = 0.005 m^2/yr, U = 0.01 m/yr, and prints per case the wall and CPU time, the steps
+(accepted pseudo-time steps; of them area-coupled; LU factorisations), the final max|R|/U, the
+trapezoid mean elevation and two measures of dissection:
+
+- ``valleys``: valleys crossing the ring of nodes l/10 inside the outlet edges, i.e. peaks of
+  ln a along that closed ring with a prominence of at least ln 2 (a at least twice the minima
+  that separate the peak from its neighbours). An unchannelled dome gives one broad peak per
+  side (4 on the square, where the flow off each flank converges on the side's midline);
+  every valley that reaches the ring adds one.
+- ``basins``: outlet (edge) nodes that collect at least 1 % of the domain area (0 on an
+  unchannelled dome, whose flow spreads over the whole perimeter).
+- ``heads``: channel heads at the threshold a_c = l/2: nodes with a >= a_c none of whose
+  donors has a >= a_c. On the unchannelled dome a stays below ~l/2 (its largest values sit on
+  the sides' midlines), so the count is ~0 there and counts the valleys that collect
+  l/2 x (contour width) of area.
+
+Usage::
+
+    python benchmarks/bench_lem.py [--only square|stripe] [--png /tmp/lem_grid.png]
+
+``--png`` renders the 15 square steady states as hillshades (rows m, columns CI).
+"""
+
+from __future__ import annotations
+
+import os
+
+for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")  # single-threaded, before numpy/numba load
+
+import argparse  # noqa: E402
+import time  # noqa: E402
+
+import numpy as np  # noqa: E402
+from scipy.signal import find_peaks  # noqa: E402
+
+from landvar.lem import LEMParams, solve_steady_state  # noqa: E402
+
+D, U = 0.005, 0.01
+SQUARE_M = (0.5, 1.0, 1.5)
+SQUARE_CI = (10.0, 1e2, 1e3, 1e4, 1e5)
+STRIPE_CI = (10.0, 1e2, 1e3)
+
+
+def ring(array: np.ndarray, inset: int) -> np.ndarray:
+    """Values on the closed rectangular ring ``inset`` nodes inside the edges, in order."""
+    ny, nx = array.shape
+    r0, r1, c0, c1 = inset, ny - 1 - inset, inset, nx - 1 - inset
+    south = array[r0, c0:c1]
+    east = array[r0:r1, c1]
+    north = array[r1, c1:c0:-1]
+    west = array[r1:r0:-1, c0]
+    return np.concatenate([south, east, north, west])
+
+
+def valleys(a: np.ndarray, length_nodes: int) -> int:
+    """Prominent peaks of ln a on the ring l/10 inside the edges (see module docstring)."""
+    values = np.log(ring(a, max(1, length_nodes // 10)))
+    # the ring is closed: pad with a wrap so peaks at the seam are seen exactly once
+    n = values.size
+    wrapped = np.concatenate([values, values, values])
+    peaks, _ = find_peaks(wrapped, prominence=np.log(2.0))
+    return int(np.sum((peaks >= n) & (peaks < 2 * n)))
+
+
+def basins(area: np.ndarray, edge: np.ndarray, domain_area: float) -> int:
+    """Outlet nodes collecting at least 1 % of the domain area."""
+    return int(np.sum(area[edge] >= 0.01 * domain_area))
+
+
+def heads(a: np.ndarray, routing, threshold: float) -> int:
+    """Nodes with a >= threshold whose donors all have a < threshold (see module docstring)."""
+    flat = a.ravel()
+    channel = flat >= threshold
+    fed = np.zeros(flat.size, dtype=bool)  # has a donor in the channel set
+    receivers = routing.receivers
+    for k in range(receivers.shape[1]):
+        rec = receivers[:, k]
+        ok = (rec >= 0) & channel & (routing.proportions[:, k] > 0)
+        fed[rec[ok]] = True
+    interior = ~routing.grid.is_outlet.ravel()
+    return int(np.sum(channel & ~fed & interior))
+
+
+def run_case(nx: int, ny: int, m: float, ci: float):
+    p = LEMParams.from_ci(ci, nx=nx, ny=ny, dx=1.0, m=m, D=D, U=U)
+    wall0, cpu0 = time.perf_counter(), time.process_time()
+    r = solve_steady_state(p)
+    wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
+    grid = p.grid
+    row = dict(
+        domain=f"{nx - 1}x{ny - 1}",
+        m=m,
+        ci=ci,
+        wall=wall,
+        cpu=cpu,
+        steps=r.steps,
+        coupled=r.coupled_steps,
+        lu=r.factorizations,
+        residual=r.residual,
+        converged=r.converged,
+        mean=r.mean_elevation,
+        valleys=valleys(r.specific_catchment_area, min(nx, ny) - 1),
+        basins=basins(r.contributing_area, grid.is_outlet, grid.domain_area),
+        heads=heads(r.specific_catchment_area, r.routing, 0.5 * p.length),
+    )
+    return row, r
+
+
+def header() -> str:
+    return (
+        f"{'domain':>8} {'m':>4} {'CI':>7} {'wall s':>7} {'CPU s':>7} {'steps':>6} "
+        f"{'coupled':>7} {'LU':>5} {'max|R|/U':>9} {'conv':>5} {'mean h m':>9} "
+        f"{'valleys':>7} {'basins':>6} {'heads':>5}"
+    )
+
+
+def line(row: dict) -> str:
+    return (
+        f"{row['domain']:>8} {row['m']:>4g} {row['ci']:>7g} {row['wall']:>7.1f} "
+        f"{row['cpu']:>7.1f} {row['steps']:>6d} {row['coupled']:>7d} {row['lu']:>5d} "
+        f"{row['residual']:>9.2e} {str(row['converged']):>5} {row['mean']:>9.4g} "
+        f"{row['valleys']:>7d} {row['basins']:>6d} {row['heads']:>5d}"
+    )
+
+
+def render(results: dict, path: str) -> None:
+    """Hillshades (grey, each panel's own relief) and, next to ``path`` as ``*_area.png``,
+    maps of log10 a, which show the drainage networks best."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from matplotlib.colors import LightSource
+
+    light = LightSource(azdeg=315, altdeg=45)
+    root, ext = os.path.splitext(path)
+    for kind, out in (("shade", path), ("area", f"{root}_area{ext or '.png'}")):
+        fig, axes = plt.subplots(len(SQUARE_M), len(SQUARE_CI), figsize=(3 * len(SQUARE_CI), 9.3))
+        for i, m in enumerate(SQUARE_M):
+            for j, ci in enumerate(SQUARE_CI):
+                ax = axes[i, j]
+                r = results[(m, ci)]
+                h = r.elevation
+                if kind == "shade":
+                    # normalised by the panel's relief: form, not height, is compared
+                    ax.imshow(light.hillshade(h / h.max(), vert_exag=30.0), cmap="gray",
+                              origin="lower")  # fmt: skip
+                else:
+                    ax.imshow(np.log10(r.specific_catchment_area[1:-1, 1:-1]), cmap="Blues",
+                              origin="lower", vmin=0, vmax=3.5)  # fmt: skip
+                ax.set_xticks([])
+                ax.set_yticks([])
+                ax.set_title(f"m={m:g}, CI={ci:g}, max h={h.max():.3g} m", fontsize=9)
+        fig.tight_layout()
+        fig.savefig(out, dpi=110)
+        plt.close(fig)
+        print(f"wrote {out}")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--only", choices=["square", "stripe"], default=None)
+    parser.add_argument("--png", default=None, help="render the square steady states here")
+    args = parser.parse_args()
+
+    solve_steady_state(LEMParams.from_ci(100.0, nx=15, ny=15, dx=1.0, m=0.5, D=D, U=U))  # JIT
+    print(f"load average at start: {os.getloadavg()[0]:.2f} (1 min), {os.cpu_count()} cores")
+    print(header())
+    results = {}
+    totals = {}
+    cases = []
+    if args.only in (None, "square"):
+        cases += [("square", 101, 101, m, ci) for m in SQUARE_M for ci in SQUARE_CI]
+    if args.only in (None, "stripe"):
+        cases += [("stripe", 701, 101, 0.5, ci) for ci in STRIPE_CI]
+    for kind, nx, ny, m, ci in cases:
+        row, r = run_case(nx, ny, m, ci)
+        print(line(row), flush=True)
+        if kind == "square":
+            results[(m, ci)] = r
+        wall, cpu = totals.get(kind, (0.0, 0.0))
+        totals[kind] = (wall + row["wall"], cpu + row["cpu"])
+    for kind, (wall, cpu) in totals.items():
+        print(f"total {kind}: wall {wall:.1f} s, CPU {cpu:.1f} s")
+    print(f"load average at end: {os.getloadavg()[0]:.2f} (1 min)")
+    if args.png and results:
+        render(results, args.png)
+
+
+if __name__ == "__main__":
+    main()
