@@ -186,9 +186,12 @@ def d0_sweep(h, order, facet, am, ny, nx, dx, K, U, off_c, off_d):
     - ``sigma dx >= sqrt(2) d2``:  ``e0 = e1 + sqrt((sigma dx)^2 - d2^2)``  (0 <= r <= pi/4)
     - otherwise:                   ``e0 = e2 + sqrt(2) sigma dx``    (r = pi/4)
 
-    The three branches agree where they meet, and each satisfies its own case condition, so the
-    facet slope of the result is exactly ``sigma``. ``order`` lists donors before receivers;
-    it is walked backwards.
+    The three branches agree where they meet and each satisfies its own case condition, so the
+    node's facet slope is exactly ``sigma`` for the facet nodes' elevations at the time it is
+    visited. ``order`` lists donors before receivers and is walked backwards, so the receivers
+    are final by then; a facet node that receives nothing (the diagonal when r = 0, the
+    cardinal when r = pi/4) may still move afterwards and change the node's clipping case.
+    That, and the routing of the new surface, are what the repeated sweeps settle.
     """
     for t in range(order.size - 1, -1, -1):
         i = order[t]
@@ -250,132 +253,3 @@ def angle_source(h, ny, nx, receivers, proportions, facet, area, off_c, off_d, v
             out[c] -= w
             out[d] += w
     return out
-
-
-@njit(cache=True)
-def facet_routing(h, ny, nx, facet, off_c, off_d):
-    """D-infinity receivers and proportions of ``h`` with every node's facet given.
-
-    The same split as ``landvar.routing`` (cardinal ``1 - r/(pi/4)``, diagonal ``r/(pi/4)``,
-    clipped ``r``), but on facets chosen beforehand: this is the routing of a *frozen network*,
-    a smooth function of ``h`` (no switching between facets). Receivers with zero share are
-    omitted, as in ``landvar.routing``. Edge nodes and nodes with ``facet < 0`` do not route.
-    """
-    n = ny * nx
-    receivers = np.full((n, 2), -1, dtype=np.int64)
-    proportions = np.zeros((n, 2))
-    quarter = np.pi / 4.0
-    for row in range(1, ny - 1):
-        for col in range(1, nx - 1):
-            i = row * nx + col
-            k = facet[i]
-            if k < 0:
-                continue
-            c = i + off_c[k]
-            d = i + off_d[k]
-            d1 = h[i] - h[c]
-            d2 = h[c] - h[d]
-            if d2 < 0.0:
-                r = 0.0
-            elif d2 > d1:
-                r = quarter
-            elif d1 > 0.0:
-                r = min(np.arctan2(d2, d1), quarter)
-            else:
-                r = 0.0
-            f = r / quarter
-            slot = 0
-            if f < 1.0:
-                receivers[i, 0] = c
-                proportions[i, 0] = 1.0 - f
-                slot = 1
-            if f > 0.0:
-                receivers[i, slot] = d
-                proportions[i, slot] = f
-    return receivers, proportions
-
-
-@njit(cache=True)
-def area_coupling_triplets(h, ny, nx, receivers, proportions, facet, area, off_c, off_d):
-    """Triplets of ``B`` (``B v = dP^T A``, see ``angle_source``) and ``I - P^T`` on unknowns.
-
-    Returns ``(b_rows, b_cols, b_vals, p_rows, p_cols, p_vals)``, indices in the unknown
-    numbering ``u = (row - 1) * (nx - 2) + (col - 1)``; edge nodes (known h, areas not
-    needed by any interior residual) are dropped.
-    """
-    mx = nx - 2
-    n = (ny - 2) * mx
-    width = receivers.shape[1]
-    c4 = 4.0 / np.pi
-    b_rows = np.empty(6 * n, dtype=np.int64)
-    b_cols = np.empty(6 * n, dtype=np.int64)
-    b_vals = np.empty(6 * n)
-    p_rows = np.empty((width + 1) * n, dtype=np.int64)
-    p_cols = np.empty((width + 1) * n, dtype=np.int64)
-    p_vals = np.empty((width + 1) * n)
-    nb = 0
-    npp = 0
-    idx = np.empty(3, dtype=np.int64)
-    coef = np.empty(3)
-    for row in range(1, ny - 1):
-        for col in range(1, nx - 1):
-            j = row * nx + col
-            uj = (row - 1) * mx + (col - 1)
-            p_rows[npp] = uj
-            p_cols[npp] = uj
-            p_vals[npp] = 1.0
-            npp += 1
-            for t in range(width):
-                q = receivers[j, t]
-                if q < 0:
-                    break
-                rq = q // nx
-                cq = q - rq * nx
-                if rq == 0 or rq == ny - 1 or cq == 0 or cq == nx - 1:
-                    continue
-                p_rows[npp] = (rq - 1) * mx + (cq - 1)
-                p_cols[npp] = uj
-                p_vals[npp] = -proportions[j, t]
-                npp += 1
-            k = facet[j]
-            if k < 0:
-                continue
-            c = j + off_c[k]
-            d = j + off_d[k]
-            tied = False
-            for t in range(width):
-                q = receivers[j, t]
-                if q >= 0 and q != c and q != d and proportions[j, t] > 0.0:
-                    tied = True
-            if tied:
-                continue
-            d1 = h[j] - h[c]
-            d2 = h[c] - h[d]
-            if d2 < 0.0 or d2 > d1 or d1 <= 0.0:
-                continue
-            q2 = d1 * d1 + d2 * d2
-            idx[0] = j
-            idx[1] = c
-            idx[2] = d
-            coef[0] = -d2 / q2
-            coef[1] = (d1 + d2) / q2
-            coef[2] = -d1 / q2
-            for side in range(2):
-                tgt = c if side == 0 else d
-                rt = tgt // nx
-                ct = tgt - rt * nx
-                if rt == 0 or rt == ny - 1 or ct == 0 or ct == nx - 1:
-                    continue
-                ut = (rt - 1) * mx + (ct - 1)
-                sign = -1.0 if side == 0 else 1.0
-                for z in range(3):
-                    x = idx[z]
-                    rx = x // nx
-                    cx = x - rx * nx
-                    if rx == 0 or rx == ny - 1 or cx == 0 or cx == nx - 1:
-                        continue
-                    b_rows[nb] = ut
-                    b_cols[nb] = (rx - 1) * mx + (cx - 1)
-                    b_vals[nb] = sign * c4 * area[j] * coef[z]
-                    nb += 1
-    return b_rows[:nb], b_cols[:nb], b_vals[:nb], p_rows[:npp], p_cols[:npp], p_vals[:npp]
