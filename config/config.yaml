@@ -71,7 +71,7 @@ ocn:
 figures:
   formats: [pdf, png]
   dpi: 200
-  fig1: { domain: square, m: 0.5, ci: 10000 } # 3-D view of a channelized steady state
+  fig1: { domain: square, m: 0.5, ci: 1000 } # 3-D view of a channelized steady state
   fig3: { lattice: lattice30 } # every OCN run on this lattice, in config order
   fig4: { domain: square, m: 0.5, ci: 1000 } # streamline / contour coordinates on a real surface
   fig5: # OCN vs LEM a-distributions: LEM (domain, m, ci) vs the OCN with gamma = 1 - m

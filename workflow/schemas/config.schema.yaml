@@ -255,7 +255,7 @@ properties:
         properties:
           domain: { type: string, description: Domain of the case., default: square }
           m: { $ref: "#/$defs/positive_number", description: Area exponent m., default: 0.5 }
-          ci: { $ref: "#/$defs/positive_number", description: Channelization index., default: 10000 }
+          ci: { $ref: "#/$defs/positive_number", description: Channelization index., default: 1000 }
         default: {}
       fig3:
         type: object

@@ -20,8 +20,8 @@ def pick_segment(
 
     The centre is the interior node closest to half the maximum elevation among those whose
     contributing area lies between 20 and 60 cells (a hillslope, not a channel or a divide);
-    the segment is the band of nodes within ``width / 2`` of it whose elevation is within half
-    a cell's drop of the centre's, i.e. a one-node-thick piece of the contour line.
+    the segment is the nodes nearest to the contour tangent through it (perpendicular to the
+    gradient), ``width / 2`` to each side: a one-node-thick piece of the contour line.
     """
     h = np.asarray(elevation, dtype=float)
     ny, nx = h.shape
@@ -34,11 +34,16 @@ def pick_segment(
     score = np.where(ok, np.abs(h - 0.5 * h.max()), np.inf)
     r0, c0 = np.unravel_index(np.argmin(score), h.shape)
     gy, gx = np.gradient(h, dx)
-    drop = 0.5 * np.hypot(gx[r0, c0], gy[r0, c0]) * dx
-    rows, cols = np.mgrid[0:ny, 0:nx]
-    near = np.hypot(rows - r0, cols - c0) * dx <= width / 2
-    band = near & (np.abs(h - h[r0, c0]) <= max(drop, 1e-12))
-    band[r0, c0] = True
+    # nodes nearest to the straight contour tangent through the centre, width/2 each side
+    norm = np.hypot(gx[r0, c0], gy[r0, c0]) or 1.0
+    tx, ty = -gy[r0, c0] / norm, gx[r0, c0] / norm
+    band = np.zeros_like(h, dtype=bool)
+    half = max(int(round(width / (2 * dx))), 1)
+    for k in range(-half, half + 1):
+        r = int(round(r0 + k * ty))
+        c = int(round(c0 + k * tx))
+        if 0 < r < ny - 1 and 0 < c < nx - 1:
+            band[r, c] = True
     return band, (int(r0), int(c0))
 
 

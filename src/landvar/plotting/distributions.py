@@ -67,13 +67,16 @@ def figure_area_distributions(pairs: Sequence[tuple[float, AreaField, AreaField]
             ax.loglog(
                 xs,
                 10**fit.intercept * xs ** (-fit.beta),
-                "-",
-                lw=1,
-                color=colour,
+                "--",
+                lw=1.4,
+                color="black" if field is ocn else "#7f7f7f",
+                zorder=3,
                 label=rf"{name} fit: $x^{{-{fit.beta:.2f}}}$",
             )
         ax.set_xlabel(r"$x$ [cells]")
         ax.set_ylabel(r"$P(a/\Delta x \geq x)$")
+        ax.yaxis.set_label_position("right")
+        ax.yaxis.tick_right()
         ax.set_title(f"({next(letters)}) exceedance", loc="left", fontsize=7)
         ax.legend(frameon=False, fontsize=6)
     return fig

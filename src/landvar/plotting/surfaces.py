@@ -127,6 +127,7 @@ def figure_surface_3d(state: SteadyState, K: float, D: float, U: float) -> Figur
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.set_zlabel("h [m]")
+    ax.set_zticks(np.round(np.linspace(0.0, hmax, 3), 2))
     fig.colorbar(_scalar_mappable(), ax=ax, shrink=0.5, pad=0.1, label=r"$h/h_{max}$")
     ax.set_title(
         rf"$m={format_real(state.m)}$, {ci_label(state.ci)}: $D={D:g}$ m$^2$/yr, "
