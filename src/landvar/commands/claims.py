@@ -24,7 +24,20 @@ def run(args: argparse.Namespace) -> int:
     from landvar.variational.dataset import dataset_to_diagnostics
 
     sources = [io.read_dataset(p, kind="diagnostics") for p in args.diagnostics]
-    diags = [dataset_to_diagnostics(ds) for ds in sources]
+    # A steady state that did not reach its residual tolerance is not a steady state of the
+    # equation: it is listed, never measured.
+    excluded = [
+        f"{p} (max|R|/U = {float(ds.attrs.get('source_max_residual', float('nan'))):.2g})"
+        for p, ds in zip(args.diagnostics, sources, strict=True)
+        if int(ds.attrs.get("source_converged", 1)) != 1
+    ]
+    diags = [
+        dataset_to_diagnostics(ds)
+        for ds in sources
+        if int(ds.attrs.get("source_converged", 1)) == 1
+    ]
+    if excluded:
+        log.warning("left out %d unconverged steady state(s): %s", len(excluded), excluded)
     rows = evaluate(diags)
     records = rows_to_records(rows)
     columns = {}
@@ -42,6 +55,7 @@ def run(args: argparse.Namespace) -> int:
         "diagnostics_params_sha256": " ".join(str(d.attrs.get("params_sha256")) for d in sources),
     }
     ds = io.attach_parameters(ds, inputs)
+    ds.attrs["excluded_unconverged"] = "; ".join(excluded) or "none"
     io.write_dataset(ds, args.out, kind="claims")
     counts = {}
     for r in rows:
@@ -49,5 +63,12 @@ def run(args: argparse.Namespace) -> int:
     log.info("%d claims: %s", len(rows), ", ".join(f"{v} {k}" for k, v in sorted(counts.items())))
     if args.markdown:
         with io.atomic_output(args.markdown) as tmp:
-            tmp.write_text("# Claims of the paper, measured\n\n" + render_markdown(rows))
+            note = ""
+            if excluded:
+                note = (
+                    "Left out because their residual tolerance was not reached: "
+                    + "; ".join(excluded)
+                    + ".\n\n"
+                )
+            tmp.write_text("# Claims of the paper, measured\n\n" + note + render_markdown(rows))
     return 0

@@ -45,6 +45,8 @@ def run(args: argparse.Namespace) -> int:
             x_window=tuple(args.x_window) if args.x_window else None,
         )
         source = args.lem
+        converged = int(ds["converged"].values) if "converged" in ds else 1
+        residual = float(ds["max_residual"].values) if "max_residual" in ds else float("nan")
     else:
         ds = io.read_dataset(args.ocn, kind="ocn")
         p = io.read_parameters(ds)
@@ -58,7 +60,11 @@ def run(args: argparse.Namespace) -> int:
             n_dual=args.n_dual,
         )
         source = args.ocn
+        converged, residual = 1, float("nan")
     out = diagnostics_to_dataset(diag)
+    # whether the steady state reached its residual tolerance: the claims leave it out if not
+    out.attrs["source_converged"] = converged
+    out.attrs["source_max_residual"] = residual
     out = io.attach_parameters(out, p, ds.attrs.get("config_sha256"))
     out.attrs["source"] = str(source)
     out.attrs["source_params_sha256"] = ds.attrs.get("params_sha256", "")
