@@ -18,10 +18,10 @@ trapezoid mean elevation and two measures of dissection:
   every valley that reaches the ring adds one.
 - ``basins``: outlet (edge) nodes that collect at least 1 % of the domain area (0 on an
   unchannelled dome, whose flow spreads over the whole perimeter).
-- ``heads``: channel heads at the threshold a_c = l/2: nodes with a >= a_c none of whose
-  donors has a >= a_c. On the unchannelled dome a stays below ~l/2 (its largest values sit on
-  the sides' midlines), so the count is ~0 there and counts the valleys that collect
-  l/2 x (contour width) of area.
+- ``heads``: channel heads at the threshold a_c = l: nodes with a >= a_c none of whose
+  donors has a >= a_c. Unchannelled surfaces keep a below ~l/2 (the square dome's largest
+  values sit on the sides' midlines, the stripe's at its long edges), so the count is 0 there;
+  otherwise it counts the valleys that collect at least l x (contour width) of area.
 
 Usage::
 
@@ -111,7 +111,7 @@ def run_case(nx: int, ny: int, m: float, ci: float):
         mean=r.mean_elevation,
         valleys=valleys(r.specific_catchment_area, min(nx, ny) - 1),
         basins=basins(r.contributing_area, grid.is_outlet, grid.domain_area),
-        heads=heads(r.specific_catchment_area, r.routing, 0.5 * p.length),
+        heads=heads(r.specific_catchment_area, r.routing, p.length),
     )
     return row, r
 
