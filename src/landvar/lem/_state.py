@@ -95,14 +95,23 @@ def _finish(h, routing: FlowRouting, p: LEMParams, ops: Operators) -> State:
     return State(h=h, routing=routing, area=area, am=am, f_signed=f_signed, f=f)
 
 
-def evaluate(h: NDArray[np.float64], p: LEMParams, ops: Operators) -> State | None:
-    """State of ``h`` routed on itself (``landvar.routing.route_dinf``); None if routing fails."""
+def evaluate(
+    h: NDArray[np.float64], p: LEMParams, ops: Operators, strict: bool = False
+) -> State | None:
+    """State of ``h`` routed on itself (``landvar.routing.route_dinf``).
+
+    If the routing fails its own consistency checks, returns None, or with ``strict`` raises
+    ValueError with the routing's message. (Seen: a depression below the h = 0 edges is
+    filled to subnormal elevations ~5e-324 whose squared drops underflow, and route_dinf
+    reports pits left after the fill. Only wild trial steps or such initial surfaces get
+    there.)
+    """
     grid = ops.grid
     try:
         routing = route_dinf(h.reshape(grid.shape), grid)
-    except RuntimeError:
-        # route_dinf's own consistency checks (e.g. pits left by the fill when elevations are
-        # ~1e-308 and squared drops underflow); only a wild trial step gets there: reject it.
+    except RuntimeError as exc:
+        if strict:
+            raise ValueError(f"the surface cannot be routed: {exc}") from exc
         return None
     return _finish(h, routing, p, ops)
 

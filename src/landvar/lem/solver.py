@@ -120,9 +120,7 @@ def steady_state_residual(elevation: ArrayLike, params: LEMParams) -> NDArray[np
     on the edge nodes. This is the quantity the convergence test bounds by ``tol * U``.
     """
     h = _initial(params, elevation)
-    state = evaluate(h, params, Operators.build(params.grid))
-    if state is None:
-        raise ValueError("elevation cannot be routed (see landvar.routing)")
+    state = evaluate(h, params, Operators.build(params.grid), strict=True)
     return state.f.reshape(params.grid.shape)
 
 
@@ -204,9 +202,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         dt = p.dt_max  # linear problem, exact Jacobian: Newton from the start
     else:
         dt = min(DT0_FRACTION * p.relaxation_time(), p.dt_max)
-    state = evaluate(h0, p, ops)
-    if state is None:
-        raise ValueError("the initial surface cannot be routed (see landvar.routing)")
+    state = evaluate(h0, p, ops, strict=True)
     tol_abs = p.tol * p.U
     if state.max_residual <= tol_abs:
         return run.result(state, True, "initial state already satisfies the tolerance", method)
@@ -273,9 +269,7 @@ def _solve_d0(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResul
     p = params
     grid = p.grid
     ops = Operators.build(grid)
-    state = evaluate(h0, p, ops)
-    if state is None:
-        raise ValueError("the initial surface cannot be routed (see landvar.routing)")
+    state = evaluate(h0, p, ops, strict=True)
     tol_abs = p.tol * p.U
     method = "d0-sweep"
     if state.max_residual <= tol_abs:
