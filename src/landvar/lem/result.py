@@ -68,6 +68,8 @@ class LEMResult:
         Accepted steps that used the area-coupled Jacobian.
     factorizations : int
         Sparse LU factorisations made.
+    restarts : int
+        Times a stalled Newton regime restarted dt at the relaxation time.
     """
 
     params: LEMParams
@@ -88,6 +90,7 @@ class LEMResult:
     wall_time: float
     coupled_steps: int = 0
     factorizations: int = 0
+    restarts: int = 0
 
     @property
     def mean_elevation(self) -> float:
@@ -131,6 +134,7 @@ class LEMResult:
             solver_method=self.method,
             rejected_steps=int(self.rejected_steps),
             coupled_steps=int(self.coupled_steps),
+            dt_restarts=int(self.restarts),
             channelization_index=float(self.params.ci()),
         )
         return io.attach_parameters(ds, self.params.to_dict())

@@ -84,6 +84,14 @@ MAX_REJECTIONS = 30
 COUPLED_AT = 1e4
 COUPLED_RESIDUAL = 1e-4
 COUPLED_COOLDOWN = 5
+#: Stall restart: when, in the Newton regime (dt >= COUPLED_AT relaxation times), the best
+#: max|R| has not halved for STALL_STEPS steps, dt restarts at RESTART_DT relaxation times.
+#: Such stalls sit near a fold of the frozen-network equations (a grid-scale channelisation
+#: feedback: the Jacobian is nearly singular, the Newton steps' quadratic term is as large as
+#: the residual, and no root is close); Newton-sized steps hover there, while a physical-sized
+#: step lets the surface move through and the network change.
+STALL_STEPS = 50
+RESTART_DT = 1.0
 
 ProgressCallback = Callable[..., None]
 
@@ -138,6 +146,7 @@ class _Run:
         self.rejected = 0
         self.coupled_tried = 0
         self.coupled_accepted = 0
+        self.restarts = 0
         self.linear: LinearSolver | None = None
 
     def record(self, state: State, dt: float) -> None:
@@ -187,6 +196,7 @@ class _Run:
             method=method,
             wall_time=wall,
             coupled_steps=self.coupled_accepted,
+            restarts=self.restarts,
             factorizations=self.linear.factorizations if self.linear is not None else 0,
         )
 
@@ -210,6 +220,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
     cooldown = 0
     linear = run.linear = LinearSolver()
     coupled_dt = min(COUPLED_AT * p.relaxation_time(), p.dt_max)
+    best, best_step = state.max_residual, 0
     while True:
         reason = run.limit_reason()
         if reason:
@@ -254,6 +265,13 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         if state.max_residual <= tol_abs:
             return run.result(state, True, f"max|R|/U <= tol={p.tol:g}", method)
         dt = min(dt * min(max(ratio, SHRINK_FLOOR, MIN_GROWTH), p.dt_growth), p.dt_max)
+        if state.max_residual <= 0.5 * best or dt < coupled_dt:
+            best, best_step = min(best, state.max_residual), run.steps
+        elif run.steps - best_step >= STALL_STEPS:
+            run.restarts += 1
+            log.debug("stalled at max|R|/U=%.3g: dt restarts", state.max_residual / p.U)
+            dt = min(RESTART_DT * p.relaxation_time(), dt)
+            best, best_step = state.max_residual, run.steps
 
 
 def _trial(state: State, delta: NDArray[np.float64], p: LEMParams, ops: Operators) -> State | None:
