@@ -26,6 +26,13 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   bit), and there every step flips the node and raises the residual; rejecting those steps
   pinned runs forever (measured: m = 1.5, CI = 100 at max|R|/U = 1e-3; m = 0.5, CI = 1e4 at
   3e-2), accepting them lets the network move on.
+  If the Newton regime stalls (the best max|R| has not halved in ``STALL_STEPS`` steps), dt
+  restarts at the relaxation time and grows again: such stalls sit near a fold of the
+  discrete equations (a grid-scale channelisation feedback, no root nearby), where
+  Newton-sized steps hover and physical-sized ones let the surface and network move on
+  (measured: m = 0.5, CI = 1e4, seed 1, stuck at 5e-5 for 2000 steps without, converged in
+  288 with). Not every such trap is left: m = 0.5, CI = 1e5, seed 3 ends at 1.3e-5 (an
+  odd-even mode along a channel bank, 18 restarts).
 - ``K = 0``: the Poisson problem ``D lap(h) + U = 0`` is linear and its Jacobian exact, so the
   same iteration is run with ``dt = dt_max`` from the first step (Newton: one step, one check).
 - ``D = 0``: ``K a^m S = U`` is solved node by node from the outlets up (receivers before
