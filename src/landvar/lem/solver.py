@@ -26,6 +26,13 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   bit), and there every step flips the node and raises the residual; rejecting those steps
   pinned runs forever (measured: m = 1.5, CI = 100 at max|R|/U = 1e-3; m = 0.5, CI = 1e4 at
   3e-2), accepting them lets the network move on.
+  If the Newton regime stalls (the best max|R| has not halved in ``STALL_STEPS`` steps), dt
+  restarts at the relaxation time and grows again: such stalls sit near a fold of the
+  discrete equations (a grid-scale channelisation feedback, no root nearby), where
+  Newton-sized steps hover and physical-sized ones let the surface and network move on
+  (measured: m = 0.5, CI = 1e4, seed 1, stuck at 5e-5 for 2000 steps without, converged in
+  288 with). Not every such trap is left: m = 0.5, CI = 1e5, seed 3 ends at 1.3e-5 (an
+  odd-even mode along a channel bank, 18 restarts).
 - ``K = 0``: the Poisson problem ``D lap(h) + U = 0`` is linear and its Jacobian exact, so the
   same iteration is run with ``dt = dt_max`` from the first step (Newton: one step, one check).
 - ``D = 0``: ``K a^m S = U`` is solved node by node from the outlets up (receivers before
@@ -84,6 +91,14 @@ MAX_REJECTIONS = 30
 COUPLED_AT = 1e4
 COUPLED_RESIDUAL = 1e-4
 COUPLED_COOLDOWN = 5
+#: Stall restart: when, in the Newton regime (dt >= COUPLED_AT relaxation times), the best
+#: max|R| has not halved for STALL_STEPS steps, dt restarts at RESTART_DT relaxation times.
+#: Such stalls sit near a fold of the frozen-network equations (a grid-scale channelisation
+#: feedback: the Jacobian is nearly singular, the Newton steps' quadratic term is as large as
+#: the residual, and no root is close); Newton-sized steps hover there, while a physical-sized
+#: step lets the surface move through and the network change.
+STALL_STEPS = 50
+RESTART_DT = 1.0
 
 ProgressCallback = Callable[..., None]
 
@@ -120,9 +135,7 @@ def steady_state_residual(elevation: ArrayLike, params: LEMParams) -> NDArray[np
     on the edge nodes. This is the quantity the convergence test bounds by ``tol * U``.
     """
     h = _initial(params, elevation)
-    state = evaluate(h, params, Operators.build(params.grid))
-    if state is None:
-        raise ValueError("elevation cannot be routed (see landvar.routing)")
+    state = evaluate(h, params, Operators.build(params.grid), strict=True)
     return state.f.reshape(params.grid.shape)
 
 
@@ -140,6 +153,7 @@ class _Run:
         self.rejected = 0
         self.coupled_tried = 0
         self.coupled_accepted = 0
+        self.restarts = 0
         self.linear: LinearSolver | None = None
 
     def record(self, state: State, dt: float) -> None:
@@ -189,6 +203,7 @@ class _Run:
             method=method,
             wall_time=wall,
             coupled_steps=self.coupled_accepted,
+            restarts=self.restarts,
             factorizations=self.linear.factorizations if self.linear is not None else 0,
         )
 
@@ -204,9 +219,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         dt = p.dt_max  # linear problem, exact Jacobian: Newton from the start
     else:
         dt = min(DT0_FRACTION * p.relaxation_time(), p.dt_max)
-    state = evaluate(h0, p, ops)
-    if state is None:
-        raise ValueError("the initial surface cannot be routed (see landvar.routing)")
+    state = evaluate(h0, p, ops, strict=True)
     tol_abs = p.tol * p.U
     if state.max_residual <= tol_abs:
         return run.result(state, True, "initial state already satisfies the tolerance", method)
@@ -214,6 +227,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
     cooldown = 0
     linear = run.linear = LinearSolver()
     coupled_dt = min(COUPLED_AT * p.relaxation_time(), p.dt_max)
+    best, best_step = state.max_residual, 0
     while True:
         reason = run.limit_reason()
         if reason:
@@ -258,6 +272,13 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         if state.max_residual <= tol_abs:
             return run.result(state, True, f"max|R|/U <= tol={p.tol:g}", method)
         dt = min(dt * min(max(ratio, SHRINK_FLOOR, MIN_GROWTH), p.dt_growth), p.dt_max)
+        if state.max_residual <= 0.5 * best or dt < coupled_dt:
+            best, best_step = min(best, state.max_residual), run.steps
+        elif run.steps - best_step >= STALL_STEPS:
+            run.restarts += 1
+            log.debug("stalled at max|R|/U=%.3g: dt restarts", state.max_residual / p.U)
+            dt = min(RESTART_DT * p.relaxation_time(), dt)
+            best, best_step = state.max_residual, run.steps
 
 
 def _trial(state: State, delta: NDArray[np.float64], p: LEMParams, ops: Operators) -> State | None:
@@ -273,9 +294,7 @@ def _solve_d0(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResul
     p = params
     grid = p.grid
     ops = Operators.build(grid)
-    state = evaluate(h0, p, ops)
-    if state is None:
-        raise ValueError("the initial surface cannot be routed (see landvar.routing)")
+    state = evaluate(h0, p, ops, strict=True)
     tol_abs = p.tol * p.U
     method = "d0-sweep"
     if state.max_residual <= tol_abs:
