@@ -245,6 +245,8 @@ def test_interrupted_run_leaves_nothing_a_rerun_trusts(tmp_path: Path) -> None:
     os.killpg(proc.pid, signal.SIGKILL)  # no chance to clean up: like a node dying
     proc.wait()
     assert not (work / target).exists()  # the job had not finished: nothing to trust
+    # a killed Snakemake leaves its lock (it cannot know it died); --unlock, then rerun
+    snakemake(work, "--unlock")
     snakemake(work, "--cores", "1", target)
     ds = io.read_dataset(work / target, kind="lem")
     assert int(ds["converged"].values) == 1
