@@ -26,7 +26,8 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   bit), and there every step flips the node and raises the residual; rejecting those steps
   pinned runs forever (measured: m = 1.5, CI = 100 at max|R|/U = 1e-3; m = 0.5, CI = 1e4 at
   3e-2), accepting them lets the network move on.
-  If the Newton regime stalls (the best max|R| has not halved in ``STALL_STEPS`` steps), dt
+  If the Newton regime stalls near the end (max|R|/U <= 1e-3 and the best max|R| has not
+  halved in ``STALL_STEPS`` steps), dt
   restarts at the relaxation time and grows again: such stalls sit near a fold of the
   discrete equations (a grid-scale channelisation feedback, no root nearby), where
   Newton-sized steps hover and physical-sized ones let the surface and network move on
@@ -91,13 +92,17 @@ MAX_REJECTIONS = 30
 COUPLED_AT = 1e4
 COUPLED_RESIDUAL = 1e-4
 COUPLED_COOLDOWN = 5
-#: Stall restart: when, in the Newton regime (dt >= COUPLED_AT relaxation times), the best
-#: max|R| has not halved for STALL_STEPS steps, dt restarts at RESTART_DT relaxation times.
+#: Stall restart: when, in the Newton regime (dt >= COUPLED_AT relaxation times) with
+#: max|R|/U <= STALL_RESIDUAL, the best max|R| has not halved for STALL_STEPS steps, dt restarts
+#: at RESTART_DT relaxation times. (Not at larger residuals: while the network still forms, a
+#: large domain can take ~100 Newton-regime steps per halving, and restarts there undid it:
+#: measured on 700 x 100, m = 0.5, CI = 1e3.)
 #: Such stalls sit near a fold of the frozen-network equations (a grid-scale channelisation
 #: feedback: the Jacobian is nearly singular, the Newton steps' quadratic term is as large as
 #: the residual, and no root is close); Newton-sized steps hover there, while a physical-sized
 #: step lets the surface move through and the network change.
 STALL_STEPS = 50
+STALL_RESIDUAL = 1e-3
 RESTART_DT = 1.0
 
 ProgressCallback = Callable[..., None]
@@ -272,7 +277,8 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         if state.max_residual <= tol_abs:
             return run.result(state, True, f"max|R|/U <= tol={p.tol:g}", method)
         dt = min(dt * min(max(ratio, SHRINK_FLOOR, MIN_GROWTH), p.dt_growth), p.dt_max)
-        if state.max_residual <= 0.5 * best or dt < coupled_dt:
+        endgame = dt >= coupled_dt and state.max_residual <= STALL_RESIDUAL * p.U
+        if state.max_residual <= 0.5 * best or not endgame:
             best, best_step = min(best, state.max_residual), run.steps
         elif run.steps - best_step >= STALL_STEPS:
             run.restarts += 1
