@@ -7,11 +7,13 @@ Conventions (science notes §1, §3):
   ``s2 = (e1 - e2)/dx``, ``r = atan2(s2, s1)``, ``s = hypot(s1, s2)``; ``r < 0`` is clipped to 0
   (``s = s1``), ``r > pi/4`` to ``pi/4`` (``s = (e0 - e2)/(sqrt(2) dx)``). The cardinal receiver
   gets ``1 - r/(pi/4)``, the diagonal receiver ``r/(pi/4)``.
-- Exact ties between steepest facets (which only symmetric surfaces produce) split the flow
-  equally between the tied facets; this keeps results invariant under the 8 symmetries of the
-  square. Such nodes may have more than two receivers, so ``receivers`` has as many columns as
-  the most demanding node needs (two on any surface without exact ties, and on any surface
-  with pits, where the first steepest facet wins).
+- A clipped facet's slope is the slope along one of its edges, so the steepest facet is the
+  largest of 16 candidates: the 8 facet edges (each shared by two facets, counted once) and the
+  8 strict facet interiors. Exact ties between candidates (which only symmetric surfaces
+  produce) split the flow equally between them; this keeps results invariant under the 8
+  symmetries of the square. Such nodes may have more than two receivers, so ``receivers`` has
+  as many columns as the most demanding node needs (two on any surface without exact ties, and
+  on any surface with pits, where the first steepest candidate wins).
 - Edge nodes are outlets: they receive but do not route, and have no cell area.
 - **Pits and flats.** An interior node with no downslope facet would trap flow. When there is
   any, routing is computed on a *copy* of the surface filled by Priority-Flood + epsilon from
