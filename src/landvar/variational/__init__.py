@@ -5,7 +5,8 @@ Arrays in, numbers out; nothing here reads or writes files. Modules, one job eac
 - :mod:`.lattice` — quadrature and difference operators on the node lattice;
 - :mod:`.closed_forms` — stripe, disc and Poisson reference solutions (notes §5);
 - :mod:`.identities` — ∫h = (U/K)∫a^(1−m) [+ (D/K)∫a^(1−m)Δh], boundary form, exact grid forms;
-- :mod:`.second_variation` — δ²J2: finite differences, full and paper formulas, spectrum;
+- :mod:`.second_variation` — δ²J2: finite differences, full and paper formulas, spectrum; δJ2 and
+  J2 along lines h + εg;
 - :mod:`.dual` — single-link reroutes of a network and the change of Σ a^(1−m);
 - :mod:`.k0` — the K = 0 functionals along h_ss + εg;
 - :mod:`.invariance` — m = 1 mean elevation over several steady states;

@@ -137,6 +137,13 @@ def _negligible_diffusion(d: Mapping[str, object]) -> bool:
     return _d0(d) or (_erosion(d) and _num(d, "ci") >= CI_NEGLIGIBLE_DIFFUSION)
 
 
+def negligible_diffusion(d: Mapping[str, object]) -> bool:
+    """Whether a diagnostics dict is an eroding run the D = 0 theory applies to (D = 0 or CI ≥
+    :data:`CI_NEGLIGIBLE_DIFFUSION`): the runs of the second-variation and dual claims, and of
+    the supplementary figures that show them."""
+    return _negligible_diffusion(d)
+
+
 def _finite(values: Sequence[float]) -> np.ndarray:
     v = np.asarray(values, dtype=float)
     return v[np.isfinite(v)]

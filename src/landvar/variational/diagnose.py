@@ -27,7 +27,14 @@ from landvar.variational.identities import (
     route,
 )
 from landvar.variational.k0 import k0_functionals
-from landvar.variational.lattice import as_field, cell_gradient, check_real, interior, spacing
+from landvar.variational.lattice import (
+    as_field,
+    cell_gradient,
+    check_real,
+    interior,
+    spacing,
+    trapezoid,
+)
 from landvar.variational.morphology import mean_profile, profile_fullness, symmetry_defect
 
 #: name -> (dims, units, long_name) of every entry the diagnose functions can return.
@@ -84,6 +91,35 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "sv_random_paper": (("random_mode",), "m3", "paper's eq. 2nd_var_D0, random smooth g"),
     "sv_random_fd": (("random_mode",), "m3", "finite-difference curvature, random smooth g"),
     "sv_random_cross_fraction": (("random_mode",), "1", "cross-flow fraction of random g"),
+    "sv_cross_full": (("cross_mode",), "m3", "full second variation of J2, cross-flow g"),
+    "sv_cross_paper": (("cross_mode",), "m3", "paper's eq. 2nd_var_D0, cross-flow g"),
+    "sv_cross_fd": (("cross_mode",), "m3", "finite-difference curvature of J2, cross-flow g"),
+    "sv_cross_cross_fraction": (("cross_mode",), "1", "cross-flow fraction of cross-flow g"),
+    "sv_cross_eigenvalue": (
+        ("cross_mode",),
+        "m",
+        "smooth-mode eigenvalue of the cross-flow g (the end of the spectrum of sign m - 1)",
+    ),
+    **{
+        f"sv_{tag}_{key}": ((f"{tag}_mode", *dims), units, f"{text}, {family}")
+        for tag, family in (
+            ("along", "along-flow g"),
+            ("random", "random smooth g"),
+            ("cross", "cross-flow g"),
+        )
+        for key, dims, units, text in (
+            ("first", (), "m3", "first variation dJ2[h + eps g]/deps at eps = 0"),
+            (
+                "first_d0",
+                (),
+                "m3",
+                "p * integral of g, the first variation at a D = 0 steady state",
+            ),
+            ("step_scale", (), "1", "step scale min |grad h| / |grad g| of the J2 line"),
+            ("line", ("sv_step",), "m3", "J2[h + eps g] - J2[h], eps = sv_step * step scale"),
+        )
+    },
+    "sv_step": (("sv_step",), "1", "steps of the J2 lines as fractions of their step scale"),
     "sv_eigenvalues": (("smooth_mode",), "m", "second-variation spectrum on sine modes"),
     "sv_cross_fraction_min": ((), "1", "cross-flow fraction of the lowest smooth mode"),
     "sv_cross_fraction_max": ((), "1", "cross-flow fraction of the highest smooth mode"),
@@ -98,6 +134,7 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "dual_frac_increase_nonneutral": ((), "1", "fraction increasing among non-neutral moves"),
     "dual_median_rel_change": ((), "1", "median relative change of sum A^(1-m)"),
     "dual_crossings_initial": ((), "1", "crossing diagonal pairs in the tested network"),
+    "dual_delta": (("dual_trial",), "cells^(1-m)", "change of sum A^(1-m) by each valid reroute"),
     # K = 0
     "k0_eps": (("k0_eps",), "1", "step along h_ss + eps g (g scaled to max h_ss)"),
     "k0_J_paper": (("k0_eps",), "m3", "paper's K = 0 functional int h + D/(2U)|grad h|^2"),
@@ -107,6 +144,18 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "k0_dJ_paper": ((), "m3", "first variation of the paper's functional at h_ss"),
     "k0_dJ_corrected": ((), "m3", "first variation of the corrected functional at h_ss"),
     "k0_rel_min_corrected": ((), "1", "(min J_corr + int h / 2) / (int h / 2)"),
+    "k0_self_eps": (("k0_self_eps",), "1", "step along h_ss + eps h_ss (g = h_ss)"),
+    "k0_self_J_paper": (("k0_self_eps",), "m3", "paper's K = 0 functional along (1 + eps) h_ss"),
+    "k0_self_J_corrected": (("k0_self_eps",), "m3", "corrected functional along (1 + eps) h_ss"),
+    "k0_self_argmin_paper": ((), "1", "minimiser eps* of the paper's functional along g = h_ss"),
+    "k0_self_argmin_corrected": ((), "1", "minimiser eps* of the corrected one along g = h_ss"),
+    "k0_self_min_paper": ((), "m3", "minimum of the paper's functional along g = h_ss"),
+    "k0_self_min_corrected": ((), "m3", "minimum of the corrected functional along g = h_ss"),
+    "k0_min_paper": ((), "m3", "minimum of the paper's functional along h_ss + eps g"),
+    "k0_min_corrected": ((), "m3", "minimum of the corrected functional along h_ss + eps g"),
+    "k0_J0_paper": ((), "m3", "paper's functional at h_ss (eps = 0)"),
+    "k0_J0_corrected": ((), "m3", "corrected functional at h_ss (eps = 0)"),
+    "k0_d2J": ((), "m3", "second variation (D/U) int |grad g|^2 of both functionals"),
     # distributions and shape
     "area_cells": (("node",), "1", "contributing area of interior nodes in cells, sorted"),
     "exceedance_x": (("exceedance_point",), "1", "area in cells"),
@@ -124,13 +173,24 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
 }
 
 
+#: ε of the K = 0 lines along a smooth g (every 0.05, and every 0.002 within ±0.1, where the
+#: paper's minimiser lies for smooth modes) and along g = h_ss (covering its minimiser ε = −2).
+K0_STEPS = np.unique(np.concatenate([np.linspace(-1.0, 1.0, 41), np.linspace(-0.1, 0.1, 101)]))
+K0_SELF_STEPS = np.linspace(-3.0, 1.0, 81)
+
+
 def _ci(K: float, D: float, length: float, m: float) -> float:
     if D == 0.0:
         return math.inf
     return K * length ** (m + 1.0) / D
 
 
-def _second_variation_block(h, dx, m, K, U, seed, n_along, n_random, n_modes) -> dict:
+#: Steps of the tabulated J2 lines, as fractions of each line's step scale (|η| < 1 keeps every
+#: cell gradient away from 0; ±0.5 changes the most sensitive cell's gradient by half).
+SV_LINE_STEPS = np.linspace(-0.5, 0.5, 21)
+
+
+def _second_variation_block(h, dx, m, K, U, seed, n_along, n_random, n_cross, n_modes) -> dict:
     out: dict[str, object] = {}
     grad = cell_gradient(h, dx)
     zero = int(np.sum(np.all(grad == 0.0, axis=0)))
@@ -139,25 +199,38 @@ def _second_variation_block(h, dx, m, K, U, seed, n_along, n_random, n_modes) ->
     if zero:
         return out  # J2 is not differentiable there (infinite for m < 1)
     out["j2"] = sv.j2_value(h, dx, m, K, U)
+    p = sv.exponent_p(m)
+    spec = sv.smooth_mode_spectrum(h, dx, m, K, U, n_modes, n_extreme=n_cross)
+    # cross-flow family: the smooth modes at the end of the spectrum whose sign is that of
+    # m − 1, i.e. the variations that most contradict the paper's sign (notes §6.1)
+    wrong_end = "modes_low" if m < 1 else "modes_high"
+    wrong_lam = spec["eigenvalues"][:n_cross] if m < 1 else spec["eigenvalues"][::-1][:n_cross]
     worst = 0.0
+    out["sv_step"] = SV_LINE_STEPS
     for tag, gs in (
         ("along", sv.along_flow_variations(h, n_along)),
         ("random", sv.random_smooth_variations(h.shape, n_random, seed, n_modes)),
+        ("cross", list(spec[wrong_end])),
     ):
-        full, paper, fd, cross = [], [], [], []
+        cols: dict[str, list] = {
+            k: [] for k in ("full", "paper", "fd", "cross_fraction", "first", "first_d0")
+        }
+        cols.update(step_scale=[], line=[])
         for g in gs:
             a = sv.second_variation(h, g, dx, m, K, U)
             f = sv.second_variation_fd(h, g, dx, m, K, U)["value"]
-            full.append(a["full"])
-            paper.append(a["paper"])
-            fd.append(f)
-            cross.append(a["cross_fraction"])
+            line = sv.j2_line(h, g, dx, m, K, U, SV_LINE_STEPS)
+            for key in ("full", "paper", "cross_fraction"):
+                cols[key].append(a[key])
+            cols["fd"].append(f)
+            cols["first"].append(sv.first_variation(h, g, dx, m, K, U))
+            cols["first_d0"].append(p * trapezoid(g, dx))
+            cols["step_scale"].append(line["step_scale"])
+            cols["line"].append(line["delta"])
             worst = max(worst, abs(f - a["full"]) / abs(a["full"]))
-        out[f"sv_{tag}_full"] = np.array(full)
-        out[f"sv_{tag}_paper"] = np.array(paper)
-        out[f"sv_{tag}_fd"] = np.array(fd)
-        out[f"sv_{tag}_cross_fraction"] = np.array(cross)
-    spec = sv.smooth_mode_spectrum(h, dx, m, K, U, n_modes)
+        for key, values in cols.items():
+            out[f"sv_{tag}_{key}"] = np.array(values)
+    out["sv_cross_eigenvalue"] = np.asarray(wrong_lam, dtype=float)
     out["sv_eigenvalues"] = spec["eigenvalues"]
     out["sv_cross_fraction_min"] = spec["cross_fraction_min"]
     out["sv_cross_fraction_max"] = spec["cross_fraction_max"]
@@ -191,6 +264,7 @@ def _dual_block(receivers, shape, m, seed, n_dual, **kw) -> dict:
         "dual_frac_increase_nonneutral": res["frac_increase_nonneutral"],
         "dual_median_rel_change": res["median_rel_change"],
         "dual_crossings_initial": res["n_crossings_initial"],
+        "dual_delta": res["deltas"],
     }
 
 
@@ -207,6 +281,7 @@ def diagnose_steady_state(
     n_dual: int = 2000,
     n_along: int = 4,
     n_random: int = 8,
+    n_cross: int = 4,
     n_modes: int = 6,
     x_window: tuple[float, float] | None = None,
     second_variation: bool = True,
@@ -225,8 +300,9 @@ def diagnose_steady_state(
         Distance l between the h = 0 edges used for CI [m]; default the shorter side.
     seed : int
         Seed of the random variations and reroutes.
-    n_dual, n_along, n_random, n_modes : int
-        Valid reroutes of the dual test, along-flow and random smooth variations, and sine
+    n_dual, n_along, n_random, n_cross, n_modes : int
+        Valid reroutes of the dual test; along-flow, random smooth and cross-flow variations
+        (the last: the smooth-mode eigenvectors at the end of the spectrum of sign m − 1); sine
         modes per axis of the random variations and the spectrum.
     x_window : (x0, x1), optional
         x-range [m] of the mean profile (default all interior columns).
@@ -279,7 +355,18 @@ def diagnose_steady_state(
     out["profile_x0"], out["profile_x1"] = float(x0), float(x1)
     if K == 0.0:
         g = sv.random_smooth_variations(h.shape, 1, seed, n_modes)[0]
-        res = k0_functionals(h, g, dx, D, U)
+        res = k0_functionals(h, g, dx, D, U, eps=K0_STEPS)
+        # along g = h_ss itself the paper's functional is minimised at ε = −2, i.e. by −h_ss
+        own = k0_functionals(h, h, dx, D, U, eps=K0_SELF_STEPS)
+        out.update(
+            k0_self_eps=own["eps"],
+            k0_self_J_paper=own["J_paper"],
+            k0_self_J_corrected=own["J_corrected"],
+            k0_self_argmin_paper=own["argmin_paper"],
+            k0_self_argmin_corrected=own["argmin_corrected"],
+            k0_self_min_paper=own["min_paper"],
+            k0_self_min_corrected=own["min_corrected"],
+        )
         out.update(
             k0_eps=res["eps"],
             k0_J_paper=res["J_paper"],
@@ -289,6 +376,11 @@ def diagnose_steady_state(
             k0_dJ_paper=res["dJ_paper"],
             k0_dJ_corrected=res["dJ_corrected"],
             k0_rel_min_corrected=res["rel_min_corrected"],
+            k0_min_paper=res["min_paper"],
+            k0_min_corrected=res["min_corrected"],
+            k0_J0_paper=res["value_paper_at_0"],
+            k0_J0_corrected=res["value_corrected_at_0"],
+            k0_d2J=res["d2J"],
             int_h=res["int_h"],
             mean_h_trapezoid=float(np.sum(h) / ((ny - 1) * (nx - 1))),
             mean_h_interior=float(np.mean(interior(h))),
@@ -303,7 +395,9 @@ def diagnose_steady_state(
         U / K * dx**2 * float(np.sum(interior(a) ** (1.0 - m)))
     )
     if second_variation and m != 1.0:  # m = 1: p = 0, J2 = (U/K)·area, δ²J2 ≡ 0
-        out.update(_second_variation_block(h, dx, m, K, U, seed, n_along, n_random, n_modes))
+        out.update(
+            _second_variation_block(h, dx, m, K, U, seed, n_along, n_random, n_cross, n_modes)
+        )
     try:
         receivers = dual.d8_receivers(h, dx)
     except ValueError:  # interior pits: no steepest-descent network

@@ -27,6 +27,15 @@ O(1e-16/η). Measured on the closed-form disc (benchmarks/check_variational.py):
 6e-8, 6e-12, 9e-14, 2e-12 at η = 1e-2, 1e-3, 1e-4, 1e-5 (plain central differences: 3.6e-4,
 3.6e-6, 3.6e-8, 3.6e-10). The default η = 1e-3 sits where truncation still dominates, so the
 error estimate |Richardson − central| is meaningful, eight orders below the 1e-4 bar.
+
+The steady state is **not** a critical point of J2 for free variations. The first variation is
+``δJ2 = (U/K)^(1/m) p ∫|∇h|^(p−2) ∇h·∇g``; at a D = 0 steady state ``|∇h|^(p−1) = (U/K)^(−1/m) a``
+(from ``K a^m |∇h| = U``), so ``δJ2 = p ∫ a ∇̂h·∇g = −p ∫ g ∇·(a ∇̂h) = p ∫ g`` by the water
+equation ∇·(a∇̂h) = −1. J2 comes from the objective at its critical points with ``a`` eliminated
+through the sediment equation; its own Euler–Lagrange equation is ∇·(a∇̂h) = 0, without the
+rain. :func:`first_variation` evaluates the discrete δJ2 and :func:`j2_line` tabulates
+``J2[h + εg] − J2[h]``, whose linear term this is; the paper's second-variation argument is about
+the curvature of that line only.
 """
 
 from __future__ import annotations
@@ -137,6 +146,71 @@ def second_variation(
         "cross": cross,
         "cross_fraction": math.fsum(base * perp2) / weight_all,
     }
+
+
+def first_variation(
+    elevation: ArrayLike, variation: ArrayLike, dx: float, m: float, K: float, U: float
+) -> float:
+    """Exact first derivative ``dJ2[h + εg]/dε`` at ε = 0 of the discrete J2 [J2 units per ε].
+
+    ``(U/K)^(1/m) Σ_c dx^d p |G|^(p−2) G·γ``. At a D = 0 steady state it approximates ``p ∫ g``
+    (module docstring), not 0.
+    """
+    h, G, dx = _gradients(elevation, dx)
+    Gs, gs, norm2 = _variation_cells(h, G, variation, dx)
+    p = exponent_p(m)
+    c = prefactor(m, K, U) * dx**h.ndim
+    return c * p * math.fsum(norm2 ** (p / 2.0 - 1.0) * np.sum(Gs * gs, axis=0))
+
+
+def _increment(Gs, gs, norm2, p, eps):
+    """``Σ_c (|G + εγ|^p − |G|^p)`` without cancellation (needs ``|ε γ| < |G|`` in every cell)."""
+    t = (2.0 * eps * np.sum(Gs * gs, axis=0) + eps**2 * np.sum(gs**2, axis=0)) / norm2
+    return math.fsum(norm2 ** (p / 2.0) * np.expm1(0.5 * p * np.log1p(t)))
+
+
+def step_scale(elevation: ArrayLike, variation: ArrayLike, dx: float) -> float:
+    """``min_c |G_c| / |γ_c|`` over the cells where γ ≠ 0: the ε at which some cell gradient of
+    ``h + εg`` can first vanish. Steps are given as fractions η of it."""
+    h, G, dx = _gradients(elevation, dx)
+    _, gs, norm2 = _variation_cells(h, G, variation, dx)
+    return float(np.sqrt(norm2 / np.sum(gs**2, axis=0)).min())
+
+
+def j2_line(
+    elevation: ArrayLike,
+    variation: ArrayLike,
+    dx: float,
+    m: float,
+    K: float,
+    U: float,
+    eta: ArrayLike,
+) -> dict[str, object]:
+    """``J2[h + εg] − J2[h]`` along a line, at ``ε = η · step_scale`` [J2 units].
+
+    Parameters
+    ----------
+    eta : array_like
+        Steps as fractions of :func:`step_scale`, each with ``|η| < 1`` so that no cell
+        gradient vanishes (J2 stays finite and smooth for m < 1).
+
+    Returns
+    -------
+    dict
+        ``eps`` (the steps ε), ``step_scale``, ``delta`` (``J2[h + εg] − J2[h]``, computed cell
+        by cell with expm1/log1p, so small steps keep full relative precision).
+    """
+    eta = np.atleast_1d(np.asarray(eta, dtype=float))
+    if eta.ndim != 1 or not np.all(np.isfinite(eta)) or np.any(np.abs(eta) >= 1.0):
+        raise ValueError("eta must be a 1-D array of finite steps with |eta| < 1")
+    h, G, dx = _gradients(elevation, dx)
+    Gs, gs, norm2 = _variation_cells(h, G, variation, dx)
+    p = exponent_p(m)
+    c = prefactor(m, K, U) * dx**h.ndim
+    scale = float(np.sqrt(norm2 / np.sum(gs**2, axis=0)).min())
+    eps = eta * scale
+    delta = np.array([c * _increment(Gs, gs, norm2, p, e) for e in eps])
+    return {"eps": eps, "step_scale": scale, "delta": delta}
 
 
 def _second_difference(Gs, gs, norm2, p, eps):
@@ -260,7 +334,13 @@ def random_smooth_variations(
 
 
 def smooth_mode_spectrum(
-    elevation: ArrayLike, dx: float, m: float, K: float, U: float, n_modes: int = 8
+    elevation: ArrayLike,
+    dx: float,
+    m: float,
+    K: float,
+    U: float,
+    n_modes: int = 8,
+    n_extreme: int = 1,
 ) -> dict[str, object]:
     """Spectrum of the full second variation restricted to the smooth sine modes (Rayleigh–Ritz).
 
@@ -268,13 +348,22 @@ def smooth_mode_spectrum(
     ``M_kl = Σ dx^d φ_k φ_l``. Both signs among the λ mean the second variation is indefinite
     on smooth variations (no grid-scale modes involved).
 
+    Parameters
+    ----------
+    n_extreme : int
+        Number of eigenvectors returned at each end of the spectrum.
+
     Returns
     -------
     dict
         ``eigenvalues`` (ascending, [J2 units / (m² · m^d)]), ``mode_min``/``mode_max`` (the
         extreme eigenvectors as fields, max |g| = 1), ``cross_fraction_min``/``_max`` (their
-        cross-flow fractions) and ``n_modes``.
+        cross-flow fractions), ``modes_low`` / ``modes_high`` (the ``n_extreme`` eigenvectors of
+        the lowest eigenvalues, ascending, and of the highest, descending; shape
+        ``(n_extreme, *shape)``, scaled so that the largest |g| is +1) and ``n_modes``.
     """
+    if not isinstance(n_extreme, int) or n_extreme < 1:
+        raise ValueError(f"n_extreme must be a positive integer, got {n_extreme!r}")
     h, G, dx = _gradients(elevation, dx)
     p = exponent_p(m)
     c = prefactor(m, K, U) * dx**h.ndim
@@ -293,10 +382,17 @@ def smooth_mode_spectrum(
     flat = basis.reshape(nb, -1)
     M = dx**h.ndim * flat @ flat.T
     vals, vecs = eigh(0.5 * (Q + Q.T), M)
-    out: dict[str, object] = {"eigenvalues": vals, "n_modes": n_modes}
-    for tag, col in (("min", 0), ("max", -1)):
+    if n_extreme > nb:
+        raise ValueError(f"n_extreme = {n_extreme} exceeds the {nb} modes")
+
+    def field(col: int) -> NDArray[np.float64]:
         g = np.tensordot(vecs[:, col], basis, axes=1)
-        g /= np.max(np.abs(g))
+        return g / g.flat[np.argmax(np.abs(g))]  # max |g| = 1, taken positive (fixes the sign)
+
+    out: dict[str, object] = {"eigenvalues": vals, "n_modes": n_modes}
+    out["modes_low"] = np.stack([field(k) for k in range(n_extreme)])
+    out["modes_high"] = np.stack([field(nb - 1 - k) for k in range(n_extreme)])
+    for tag, g in (("min", out["modes_low"][0]), ("max", out["modes_high"][0])):
         out[f"mode_{tag}"] = g
         out[f"cross_fraction_{tag}"] = second_variation(h, g, dx, m, K, U)["cross_fraction"]
     return out
