@@ -1,7 +1,8 @@
 """``landvar figure``: render one of the paper's figures from landvar netCDF files.
 
 Figures only read results; the little they compute (routing of a surface for Fig. 4, the fixed
-exceedance fit for Fig. 5, mean profiles for Fig. 6) is display work on the stored fields.
+exceedance fit for Fig. 5, mean profiles for Fig. 6) is display work on the stored fields. The
+supplementary figures figS1–figS4 (variational checks) read ``landvar diagnose`` files only.
 """
 
 from __future__ import annotations
@@ -12,11 +13,13 @@ from pathlib import Path
 
 log = logging.getLogger("landvar.figure")
 
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6")
+FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "figS1", "figS2", "figS3", "figS4")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("figure", choices=FIGURES, help="which figure of the paper")
+    parser.add_argument(
+        "figure", choices=FIGURES, help="which figure of the paper (figS*: supplementary)"
+    )
     parser.add_argument("inputs", nargs="+", help="netCDF inputs (see the figure's docstring)")
     parser.add_argument("--out", required=True, help="output path without suffix")
     parser.add_argument("--formats", nargs="+", default=["pdf", "png"], help="file formats")
@@ -139,3 +142,45 @@ def _fig6(args):
 
     states = [lem_state(p)[0] for p in args.inputs]
     return figure_long_profiles(states, tuple(args.x_range), list(args.fields_ci))
+
+
+def diagnostics_records(paths) -> list[dict]:
+    """Diagnostics dicts of ``landvar diagnose`` files, each with ``converged`` (whether its
+    steady state reached the residual tolerance) and ``name`` (the file's stem)."""
+    from landvar import io
+    from landvar.variational.dataset import dataset_to_diagnostics
+
+    records = []
+    for path in paths:
+        ds = io.read_dataset(path, kind="diagnostics")
+        record = dataset_to_diagnostics(ds)
+        record["converged"] = int(ds.attrs.get("source_converged", 1)) == 1
+        record["name"] = Path(path).stem
+        records.append(record)
+    return records
+
+
+def _figS1(args):
+    from landvar.plotting.variational import figure_identity_residuals
+    from landvar.variational.claims import REGISTRY
+
+    tolerance = next(c.tolerance for c in REGISTRY if c.id == "identity-d0")
+    return figure_identity_residuals(diagnostics_records(args.inputs), tolerance=tolerance)
+
+
+def _figS2(args):
+    from landvar.plotting.variational import figure_second_variation
+
+    return figure_second_variation(diagnostics_records(args.inputs))
+
+
+def _figS3(args):
+    from landvar.plotting.variational import figure_dual_perturbations
+
+    return figure_dual_perturbations(diagnostics_records(args.inputs))
+
+
+def _figS4(args):
+    from landvar.plotting.variational import figure_k0_functional
+
+    return figure_k0_functional(diagnostics_records(args.inputs))
