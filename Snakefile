@@ -9,6 +9,7 @@
 #   results/diagnostics/<case>.nc                   variational diagnostics of one steady state
 #   results/claims.nc, figures/claims.md            the claims table
 #   figures/fig<N>_<slug>.{pdf,png}                 the paper's figures
+#   figures/figS<N>_<slug>.{pdf,png}                supplementary figures (variational checks)
 #   logs/<stage>/<case>.log, logs/<stage>/<case>.bench.tsv
 
 from snakemake.utils import min_version
@@ -41,6 +42,10 @@ localrules:
     fig4_coordinates,
     fig5_area_distribution,
     fig6_long_profiles,
+    figS1_identity_residuals,
+    figS2_second_variation,
+    figS3_dual_perturbations,
+    figS4_k0_functional,
 
 
 rule all:

@@ -82,3 +82,11 @@ figures:
   fig6: # long-domain profiles averaged over 100 m < x < 600 m; fields shown for two CI
     x_range: [100.0, 600.0]
     fields_ci: [10, 1000]
+  # Supplementary figures of the variational checks (science notes §5-6), from the diagnostics:
+  # S1 identity residuals of every run, S2 second variation of J2 (D = 0 and CI >= 1e5 runs),
+  # S3 dual-test reroutes (same runs and the OCNs), S4 the K = 0 functionals (no_erosion run).
+  supplementary:
+    - figS1_identity_residuals
+    - figS2_second_variation
+    - figS3_dual_perturbations
+    - figS4_k0_functional

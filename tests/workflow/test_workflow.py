@@ -121,9 +121,15 @@ def test_dry_run_lists_the_expected_jobs(tmp_path: Path) -> None:
         "fig4_coordinates",
         "fig5_area_distribution",
         "fig6_long_profiles",
+        # supplementary figures: not listed in the tiny config, so its default (all four)
+        "figS1_identity_residuals",
+        "figS2_second_variation",
+        "figS3_dual_perturbations",
+        "figS4_k0_functional",
         "all",
     ):
         assert counts[rule] == 1, rule
+    assert sum(counts.values()) == 3 * n_lem + 3 * n_ocn + 12
 
 
 # --------------------------------------------------------------------------- bad configs
@@ -176,6 +182,10 @@ def test_full_run_outputs(finished_run: Path) -> None:
         "fig4_coordinates",
         "fig5_area_distribution",
         "fig6_long_profiles",
+        "figS1_identity_residuals",
+        "figS2_second_variation",
+        "figS3_dual_perturbations",
+        "figS4_k0_functional",
     ):
         for fmt in cfg["figures"]["formats"]:
             figure = finished_run / "figures" / f"{stem}.{fmt}"
@@ -202,7 +212,9 @@ def test_deleting_one_steady_state_reruns_it_and_its_dependents(
     assert (work / rel).read_bytes() == (finished_run / rel).read_bytes()
     assert planned_jobs(work) == {}
     # A change that does alter one stage's inputs reruns exactly the affected runs and what
-    # depends on them: here the long domain's CI length changes its two runs' K.
+    # depends on them: here the long domain's CI length changes its two runs' K. The
+    # supplementary figures S1-S3 read the diagnostics of every eroding run (S2/S3 select the
+    # ones they show with the claims' own predicates), so they rerun too; S4 (K = 0) does not.
     cfg = yaml.safe_load((work / "config" / "config.yaml").read_text())
     cfg["domains"]["long"]["length"] = 90.0
     (work / "config" / "config.yaml").write_text(yaml.safe_dump(cfg))
@@ -212,6 +224,9 @@ def test_deleting_one_steady_state_reruns_it_and_its_dependents(
         "diagnose_lem": 2,
         "claims_table": 1,
         "fig6_long_profiles": 1,
+        "figS1_identity_residuals": 1,
+        "figS2_second_variation": 1,
+        "figS3_dual_perturbations": 1,
         "all": 1,
     }
 
@@ -256,5 +271,5 @@ def test_report_builds(finished_run: Path) -> None:
     out = snakemake(finished_run, "--report", "report.html", check=False, timeout=600)
     assert out.returncode == 0, out.stdout + out.stderr
     html = (finished_run / "report.html").read_text(errors="replace")
-    for name in ("fig2_lem_ci_sweep", "fig3_ocn_gamma", "claims.md"):
+    for name in ("fig2_lem_ci_sweep", "fig3_ocn_gamma", "figS2_second_variation", "claims.md"):
         assert name in html, name

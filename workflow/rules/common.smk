@@ -278,6 +278,44 @@ def fig5_inputs(wildcards):
     return paths
 
 
+# Supplementary figures read diagnostics only. The figure command selects the runs a panel
+# shows with the claims' own predicates (landvar.variational.claims), so these lists are the
+# runs that can appear; the CI threshold of negligible diffusion is not repeated here.
+
+
+def _eroding_lem_cases(exclude_m1=False):
+    return [
+        n
+        for n, c in LEM_CASES.items()
+        if c["K"] != 0.0 and not (exclude_m1 and c["m"] == 1.0)
+    ]
+
+
+def figS1_inputs(wildcards):
+    """Every eroding LEM run (the K = 0 run has no erosion identities)."""
+    return [diagnostics_path(n) for n in _eroding_lem_cases()]
+
+
+def figS2_inputs(wildcards):
+    """Eroding LEM runs with m != 1 (J2 is constant for m = 1)."""
+    names = _eroding_lem_cases(exclude_m1=True)
+    _require(names, "figures.supplementary lists figS2, but no LEM run has m != 1")
+    return [diagnostics_path(n) for n in names]
+
+
+def figS3_inputs(wildcards):
+    """Eroding LEM runs and OCNs with m = 1 - gamma != 1 (every reroute is neutral at m = 1)."""
+    nets = [n for n, c in OCN_CASES.items() if c["gamma"] != 0.0]
+    return figS2_inputs(wildcards) + [diagnostics_path(n) for n in nets]
+
+
+def figS4_inputs(wildcards):
+    """The K = 0 run."""
+    names = [n for n, c in LEM_CASES.items() if c["K"] == 0.0]
+    _require(names, "figures.supplementary lists figS4, which needs lem.no_erosion")
+    return [diagnostics_path(n) for n in names]
+
+
 def sweep_inputs(sweep):
     def inputs(wildcards):
         return [lem_path(c) for c in lem_cases_of(sweep)]

@@ -156,6 +156,113 @@ rule fig6_long_profiles:
         " --x-range {params.x_range} --fields-ci {params.fields} > {log} 2>&1"
 
 
+# Supplementary figures of the variational checks: diagnostics in, figure out.
+
+
+rule figS1_identity_residuals:
+    input:
+        figS1_inputs,
+    output:
+        report(
+            figure_paths("figS1_identity_residuals"),
+            caption="../report/figS1.rst",
+            category="Supplementary figures",
+        ),
+    log:
+        "logs/figures/figS1_identity_residuals.log",
+    benchmark:
+        "logs/figures/figS1_identity_residuals.bench.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        landvar=LANDVAR,
+        code=code_hash("plotting", "commands/figure.py", "variational/claims.py"),
+        options=FIGURE_OPTIONS,
+    shell:
+        "{params.landvar} figure figS1 {input} --out figures/figS1_identity_residuals"
+        " {params.options} > {log} 2>&1"
+
+
+rule figS2_second_variation:
+    input:
+        figS2_inputs,
+    output:
+        report(
+            figure_paths("figS2_second_variation"),
+            caption="../report/figS2.rst",
+            category="Supplementary figures",
+        ),
+    log:
+        "logs/figures/figS2_second_variation.log",
+    benchmark:
+        "logs/figures/figS2_second_variation.bench.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        landvar=LANDVAR,
+        code=code_hash("plotting", "commands/figure.py", "variational/claims.py"),
+        options=FIGURE_OPTIONS,
+    shell:
+        "{params.landvar} figure figS2 {input} --out figures/figS2_second_variation"
+        " {params.options} > {log} 2>&1"
+
+
+rule figS3_dual_perturbations:
+    input:
+        figS3_inputs,
+    output:
+        report(
+            figure_paths("figS3_dual_perturbations"),
+            caption="../report/figS3.rst",
+            category="Supplementary figures",
+        ),
+    log:
+        "logs/figures/figS3_dual_perturbations.log",
+    benchmark:
+        "logs/figures/figS3_dual_perturbations.bench.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        landvar=LANDVAR,
+        code=code_hash("plotting", "commands/figure.py", "variational/claims.py"),
+        options=FIGURE_OPTIONS,
+    shell:
+        "{params.landvar} figure figS3 {input} --out figures/figS3_dual_perturbations"
+        " {params.options} > {log} 2>&1"
+
+
+rule figS4_k0_functional:
+    input:
+        figS4_inputs,
+    output:
+        report(
+            figure_paths("figS4_k0_functional"),
+            caption="../report/figS4.rst",
+            category="Supplementary figures",
+        ),
+    log:
+        "logs/figures/figS4_k0_functional.log",
+    benchmark:
+        "logs/figures/figS4_k0_functional.bench.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        landvar=LANDVAR,
+        code=code_hash("plotting", "commands/figure.py"),
+        options=FIGURE_OPTIONS,
+    shell:
+        "{params.landvar} figure figS4 {input} --out figures/figS4_k0_functional"
+        " {params.options} > {log} 2>&1"
+
+
 PAPER_FIGURES = [
     "fig1_surface_3d",
     "fig2_lem_ci_sweep",
@@ -166,6 +273,9 @@ PAPER_FIGURES = [
 ]
 
 
-ALL_TARGETS = [p for stem in PAPER_FIGURES for p in figure_paths(stem)] + [
-    "figures/claims.md"
-]
+SUPPLEMENTARY_FIGURES = list(FIG["supplementary"])
+
+
+ALL_TARGETS = [
+    p for stem in PAPER_FIGURES + SUPPLEMENTARY_FIGURES for p in figure_paths(stem)
+] + ["figures/claims.md"]

@@ -248,6 +248,27 @@ properties:
         minimum: 50
         description: Resolution of raster formats [dots per inch].
         default: 200
+      supplementary:
+        type: array
+        items:
+          type: string
+          enum:
+            - figS1_identity_residuals
+            - figS2_second_variation
+            - figS3_dual_perturbations
+            - figS4_k0_functional
+        uniqueItems: true
+        description: >-
+          Supplementary figures of the variational checks built by the default target (read from
+          results/diagnostics/): figS1 the identity residuals of every eroding steady state,
+          figS2 the second variation of J2 (m != 1 runs with D = 0 or CI >= 1e5, the claims'
+          selection), figS3 the dual-test reroute distributions (the same runs and the OCNs),
+          figS4 the K = 0 functionals (needs lem.no_erosion). Leave one out to skip it.
+        default:
+          - figS1_identity_residuals
+          - figS2_second_variation
+          - figS3_dual_perturbations
+          - figS4_k0_functional
       fig1:
         type: object
         description: Fig. 1, 3-D view of one steady state of a sweep.
