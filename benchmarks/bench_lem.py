@@ -25,9 +25,10 @@ trapezoid mean elevation and two measures of dissection:
 
 Usage::
 
-    python benchmarks/bench_lem.py [--only square|stripe] [--png /tmp/lem_grid.png]
+    python benchmarks/bench_lem.py [--only square|stripe] [--seeds 0 1 2] [--png /tmp/lem_grid.png]
 
-``--png`` renders the 15 square steady states as hillshades (rows m, columns CI).
+``--png`` renders the 15 square steady states of the first seed as hillshades (rows m,
+columns CI). Every run may take up to 3000 steps (the pipeline's default limit).
 """
 
 from __future__ import annotations
@@ -91,14 +92,15 @@ def heads(a: np.ndarray, routing, threshold: float) -> int:
     return int(np.sum(channel & ~fed & interior))
 
 
-def run_case(nx: int, ny: int, m: float, ci: float):
-    p = LEMParams.from_ci(ci, nx=nx, ny=ny, dx=1.0, m=m, D=D, U=U)
+def run_case(nx: int, ny: int, m: float, ci: float, seed: int = 0):
+    p = LEMParams.from_ci(ci, nx=nx, ny=ny, dx=1.0, m=m, D=D, U=U, seed=seed, max_steps=3000)
     wall0, cpu0 = time.perf_counter(), time.process_time()
     r = solve_steady_state(p)
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     grid = p.grid
     row = dict(
         domain=f"{nx - 1}x{ny - 1}",
+        seed=seed,
         m=m,
         ci=ci,
         wall=wall,
@@ -118,7 +120,7 @@ def run_case(nx: int, ny: int, m: float, ci: float):
 
 def header() -> str:
     return (
-        f"{'domain':>8} {'m':>4} {'CI':>7} {'wall s':>7} {'CPU s':>7} {'steps':>6} "
+        f"{'domain':>8} {'seed':>8} {'m':>4} {'CI':>7} {'wall s':>7} {'CPU s':>7} {'steps':>6} "
         f"{'coupled':>7} {'LU':>5} {'max|R|/U':>9} {'conv':>5} {'mean h m':>9} "
         f"{'valleys':>7} {'basins':>6} {'heads':>5}"
     )
@@ -126,7 +128,7 @@ def header() -> str:
 
 def line(row: dict) -> str:
     return (
-        f"{row['domain']:>8} {row['m']:>4g} {row['ci']:>7g} {row['wall']:>7.1f} "
+        f"{row['domain']:>8} {row['seed']:>8d} {row['m']:>4g} {row['ci']:>7g} {row['wall']:>7.1f} "
         f"{row['cpu']:>7.1f} {row['steps']:>6d} {row['coupled']:>7d} {row['lu']:>5d} "
         f"{row['residual']:>9.2e} {str(row['converged']):>5} {row['mean']:>9.4g} "
         f"{row['valleys']:>7d} {row['basins']:>6d} {row['heads']:>5d}"
@@ -171,6 +173,10 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--only", choices=["square", "stripe"], default=None)
     parser.add_argument("--png", default=None, help="render the square steady states here")
+    parser.add_argument(
+        "--seeds", type=int, nargs="+", default=[0],
+        help="seeds of the initial surfaces; every case runs once per seed (default: 0)",
+    )  # fmt: skip
     args = parser.parse_args()
 
     solve_steady_state(LEMParams.from_ci(100.0, nx=15, ny=15, dx=1.0, m=0.5, D=D, U=U))  # JIT
@@ -183,15 +189,22 @@ def main() -> None:
         cases += [("square", 101, 101, m, ci) for m in SQUARE_M for ci in SQUARE_CI]
     if args.only in (None, "stripe"):
         cases += [("stripe", 701, 101, 0.5, ci) for ci in STRIPE_CI]
-    for kind, nx, ny, m, ci in cases:
-        row, r = run_case(nx, ny, m, ci)
-        print(line(row), flush=True)
-        if kind == "square":
-            results[(m, ci)] = r
-        wall, cpu = totals.get(kind, (0.0, 0.0))
-        totals[kind] = (wall + row["wall"], cpu + row["cpu"])
-    for kind, (wall, cpu) in totals.items():
-        print(f"total {kind}: wall {wall:.1f} s, CPU {cpu:.1f} s")
+    failed = []
+    for seed in args.seeds:
+        for kind, nx, ny, m, ci in cases:
+            row, r = run_case(nx, ny, m, ci, seed)
+            print(line(row), flush=True)
+            if not r.converged:
+                failed.append(f"{kind} seed={seed} m={m:g} CI={ci:g}: {r.stop_reason}")
+            if kind == "square" and seed == args.seeds[0]:
+                results[(m, ci)] = r
+            wall, cpu, slowest = totals.get((kind, seed), (0.0, 0.0, 0.0))
+            totals[(kind, seed)] = (wall + row["wall"], cpu + row["cpu"], max(slowest, row["wall"]))
+    for (kind, seed), (wall, cpu, slowest) in totals.items():
+        print(
+            f"total {kind} seed {seed}: wall {wall:.1f} s, CPU {cpu:.1f} s, slowest {slowest:.1f} s"
+        )
+    print(f"not converged: {len(failed)}" + "".join(f"\n  {f}" for f in failed))
     print(f"load average at end: {os.getloadavg()[0]:.2f} (1 min)")
     if args.png and results:
         render(results, args.png)

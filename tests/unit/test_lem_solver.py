@@ -193,6 +193,47 @@ def test_interior_pits_of_the_initial_surface_do_not_stall_dt():
     assert (np.diff(np.log(r.dt_history[:40])) > 0).all()  # grew at every early step
 
 
+@pytest.mark.slow
+def test_a_frozen_area_cycle_is_left_by_the_newton_probe(monkeypatch):
+    # The paper's square at m = 0.5, CI = 100 from the config's seed: the frozen-area Newton
+    # steps (routing recomputed between steps) fall into an exact 18-step cycle at
+    # max|R|/U ~ 1e-2 (measured), because that fixed-point map is expanding there. With the
+    # probe disabled the run must still be far from converged after 600 steps (> 1e-3: the
+    # cycle's floor is ~1e-2); with it, the area-coupled Newton steps converge (measured: 4 of
+    # them, 199 steps in all). A cycle whose floor fell below 1e-3 would make the first half
+    # fail, i.e. this test stops proving anything and says so.
+    from landvar.lem import solver
+
+    p = LEMParams.from_ci(100.0, nx=101, ny=101, dx=1.0, m=0.5, D=D, U=U, seed=20201214)
+    monkeypatch.setattr(solver, "PROBE_STALL_STEPS", 10**9)
+    cycling = solve_steady_state(p.replace(max_steps=600))
+    assert not cycling.converged and cycling.residual > 1e-3
+    monkeypatch.undo()
+    r = solve_steady_state(p.replace(max_steps=600))
+    assert r.converged, r.stop_reason
+    assert r.coupled_steps >= 1
+
+
+def test_a_probe_that_does_not_pay_off_is_discarded(monkeypatch):
+    # A probe is kept only if it converges or gains PROBE_GAIN; with the gain out of reach
+    # (0) and a tolerance no probe can reach (1e-15: below round-off of the residual), every
+    # probe must be discarded, so the run is step for step the run without probes.
+    from landvar.lem import solver
+
+    p = LEMParams.from_ci(
+        1e3, nx=31, ny=31, dx=100.0 / 30, m=0.5, D=D, U=U, max_steps=150, tol=1e-15
+    )
+    monkeypatch.setattr(solver, "PROBE_GAIN", 0.0)
+    monkeypatch.setattr(solver, "PROBE_STALL_STEPS", 1)  # probe at every stalled step
+    probing = solve_steady_state(p)
+    monkeypatch.setattr(solver, "PROBE_STALL_STEPS", 10**9)
+    plain = solve_steady_state(p)
+    assert probing.probes > 10 and plain.probes == 0
+    assert probing.coupled_steps == plain.coupled_steps
+    assert np.array_equal(probing.residual_history, plain.residual_history)
+    assert np.array_equal(probing.elevation, plain.elevation)
+
+
 # --------------------------------------------------------------------------- contract
 
 

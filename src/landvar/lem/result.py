@@ -70,6 +70,9 @@ class LEMResult:
         Sparse LU factorisations made.
     restarts : int
         Times a stalled Newton regime restarted dt at the relaxation time.
+    probes : int
+        Newton probes tried (runs of area-coupled steps after a stall; kept only if they paid
+        off, then counted in ``coupled_steps``).
     """
 
     params: LEMParams
@@ -91,6 +94,7 @@ class LEMResult:
     coupled_steps: int = 0
     factorizations: int = 0
     restarts: int = 0
+    probes: int = 0
 
     @property
     def mean_elevation(self) -> float:
@@ -135,6 +139,7 @@ class LEMResult:
             rejected_steps=int(self.rejected_steps),
             coupled_steps=int(self.coupled_steps),
             dt_restarts=int(self.restarts),
+            newton_probes=int(self.probes),
             channelization_index=float(self.params.ci()),
         )
         return io.attach_parameters(ds, self.params.to_dict())

@@ -26,6 +26,15 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   bit), and there every step flips the node and raises the residual; rejecting those steps
   pinned runs forever (measured: m = 1.5, CI = 100 at max|R|/U = 1e-3; m = 0.5, CI = 1e4 at
   3e-2), accepting them lets the network move on.
+  The frozen-area step at large dt is not Newton but a fixed-point iteration over the
+  routing: it solves for h with the areas of the previous state. Where the channelisation
+  feedback (more area -> deeper valley -> more area) makes that map expanding, it cycles
+  instead of converging (measured: m = 0.5, CI = 100, seed 20201214, an exact 18-step cycle
+  at max|R|/U ~ 1e-2, its facet flips all between facets sharing a cardinal neighbour). So
+  when in the Newton regime the best max|R| has not halved for ``PROBE_STALL_STEPS`` steps,
+  at any residual, a *Newton probe* runs up to ``PROBE_STEPS`` area-coupled steps from the
+  current state and keeps them only if they converge or gain a factor ``PROBE_GAIN``
+  (there: 1e-2 -> 3e-9 in 4 steps); a discarded probe leaves the run exactly as it was.
   If the Newton regime stalls near the end (max|R|/U <= 1e-3 and the best max|R| has not
   halved in ``STALL_STEPS`` steps), dt
   restarts at the relaxation time and grows again: such stalls sit near a fold of the
@@ -104,6 +113,16 @@ COUPLED_COOLDOWN = 5
 STALL_STEPS = 50
 STALL_RESIDUAL = 1e-3
 RESTART_DT = 1.0
+#: Newton probe: when, in the Newton regime at any residual, the best max|R| has not halved
+#: for PROBE_STALL_STEPS steps, up to PROBE_STEPS area-coupled Newton steps are tried from the
+#: current state and kept only if they lower max|R| by PROBE_GAIN (or converge). The
+#: frozen-area iteration is a fixed point of the routing, not Newton, and where the
+#: channelisation feedback makes that map expanding it cycles (measured: m = 0.5, CI = 100,
+#: seed 20201214, an exact 18-step cycle at max|R|/U ~ 1e-2) while Newton with the area
+#: dependence converges quadratically from the same state (1e-2 -> 3e-9 in 4 steps).
+PROBE_STALL_STEPS = 20
+PROBE_STEPS = 8
+PROBE_GAIN = 0.1
 
 ProgressCallback = Callable[..., None]
 
@@ -159,6 +178,7 @@ class _Run:
         self.coupled_tried = 0
         self.coupled_accepted = 0
         self.restarts = 0
+        self.probes = 0
         self.linear: LinearSolver | None = None
 
     def record(self, state: State, dt: float) -> None:
@@ -209,6 +229,7 @@ class _Run:
             wall_time=wall,
             coupled_steps=self.coupled_accepted,
             restarts=self.restarts,
+            probes=self.probes,
             factorizations=self.linear.factorizations if self.linear is not None else 0,
         )
 
@@ -233,6 +254,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
     linear = run.linear = LinearSolver()
     coupled_dt = min(COUPLED_AT * p.relaxation_time(), p.dt_max)
     best, best_step = state.max_residual, 0
+    probe_best, probe_step = state.max_residual, 0
     while True:
         reason = run.limit_reason()
         if reason:
@@ -277,6 +299,17 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         if state.max_residual <= tol_abs:
             return run.result(state, True, f"max|R|/U <= tol={p.tol:g}", method)
         dt = min(dt * min(max(ratio, SHRINK_FLOOR, MIN_GROWTH), p.dt_growth), p.dt_max)
+        newton = dt >= coupled_dt
+        if state.max_residual <= 0.5 * probe_best or not newton:
+            probe_best, probe_step = min(probe_best, state.max_residual), run.steps
+        elif p.K > 0 and run.steps - probe_step >= PROBE_STALL_STEPS:
+            probe_step = run.steps
+            probed = _probe(state, p, ops, linear, dt, run)
+            if probed is not None:
+                state = probed
+                if state.max_residual <= tol_abs:
+                    return run.result(state, True, f"max|R|/U <= tol={p.tol:g}", method)
+                probe_best = min(probe_best, state.max_residual)
         endgame = dt >= coupled_dt and state.max_residual <= STALL_RESIDUAL * p.U
         if state.max_residual <= 0.5 * best or not endgame:
             best, best_step = min(best, state.max_residual), run.steps
@@ -285,6 +318,48 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
             log.debug("stalled at max|R|/U=%.3g: dt restarts", state.max_residual / p.U)
             dt = min(RESTART_DT * p.relaxation_time(), dt)
             best, best_step = state.max_residual, run.steps
+
+
+def _probe(
+    state: State, p: LEMParams, ops: Operators, linear: LinearSolver, dt: float, run: _Run
+) -> State | None:
+    """Up to PROBE_STEPS area-coupled Newton steps from ``state``, kept only if they pay off.
+
+    Each step must lower the RMS residual; the sequence is kept (and recorded as steps of the
+    run) only if it reaches the tolerance or lowers max|R| by PROBE_GAIN, else the run goes on
+    from ``state`` as if the probe never happened: a probe cannot leave the run worse off.
+    """
+    trail = []
+    current = state
+    saved = (linear.lu, linear.facet, linear.age)  # restored if the probe is discarded
+    tol_abs = p.tol * p.U
+    for _ in range(PROBE_STEPS):
+        mat = system_matrix(current, p, ops, 1.0 / dt)
+        lu = linear.preconditioner(mat, current.routing.facet, True)
+        rhs = current.f_signed[ops.interior]
+        new = _trial(current, coupled_solve(current, p, ops, mat, lu, rhs)[0], p, ops)
+        if new is None or not (new.rms_signed < current.rms_signed):
+            break
+        trail.append(new)
+        current = new
+        if current.max_residual <= tol_abs:
+            break
+    run.probes += 1
+    if not trail or not (
+        current.max_residual <= tol_abs or current.max_residual <= PROBE_GAIN * state.max_residual
+    ):
+        log.debug("probe from max|R|/U=%.3g discarded", state.max_residual / p.U)
+        linear.lu, linear.facet, linear.age = saved
+        return None
+    log.debug(
+        "probe: max|R|/U %.3g -> %.3g in %d coupled steps",
+        state.max_residual / p.U, current.max_residual / p.U, len(trail),
+    )  # fmt: skip
+    for step in trail:
+        run.time += dt
+        run.coupled_accepted += 1
+        run.record(step, dt)
+    return current
 
 
 def _trial(state: State, delta: NDArray[np.float64], p: LEMParams, ops: Operators) -> State | None:
