@@ -191,6 +191,25 @@ def test_second_variation_claims():
     assert verdict_of("second-variation-along", runs).verdict == NOT_MEASURED
 
 
+def test_j2_critical_point():
+    # a critical point: δJ2 = 0 -> reproduced
+    def run(first, m=0.5):
+        return dict(
+            sv_run(m, [2.0, 4.0], [], [1.0]), sv_along_step_scale=np.array([0.5, 0.5]),
+            sv_along_first_d0=np.array([-1.0, -2.0]), sv_along_first=np.asarray(first, float),
+        )  # fmt: skip
+
+    assert verdict_of("j2-critical-point", [run([0.0, 1e-9])]).verdict == REPRODUCED
+    # δJ2 = p∫g exactly: linear/quadratic = 2·1/(2·0.5) = 2 -> the corrected form holds
+    row = verdict_of("j2-critical-point", [run([-1.0, -2.0])])
+    assert row.verdict == CORRECTED
+    assert row.measurement.value == pytest.approx(2.0)
+    # neither 0 nor p∫g -> contradicted
+    assert verdict_of("j2-critical-point", [run([3.0, 6.0])]).verdict == CONTRADICTED
+    # m = 1 runs are not second-variation runs
+    assert verdict_of("j2-critical-point", [run([-1.0, -2.0], m=1.0)]).verdict == NOT_MEASURED
+
+
 def test_dual_extremum():
     runs = [
         lem(m=0.5, dual_frac_increase_nonneutral=0.99),

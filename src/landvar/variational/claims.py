@@ -387,6 +387,40 @@ def measure_sv_general(diags: Diagnostics, claim: Claim) -> Measurement:
     )
 
 
+def measure_j2_critical(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = _sv_runs(diags)
+    linear, deviation = [], []
+    for d in runs:
+        for tag in ("along", "random"):
+            first, fd = _arr(d, f"sv_{tag}_first"), _arr(d, f"sv_{tag}_fd")
+            scale, d0 = _arr(d, f"sv_{tag}_step_scale"), _arr(d, f"sv_{tag}_first_d0")
+            if not (first.size and first.size == fd.size == scale.size == d0.size):
+                continue
+            # linear over quadratic term of J2[h + εg] − J2[h] at the step scale ε_s
+            linear.append(2.0 * np.abs(first) / (np.abs(fd) * scale))
+            if tag == "along":  # g = φ(h): ∫g is far from 0, so p∫g is a usable reference
+                deviation.append(np.abs(first - d0) / np.abs(d0))
+    if not linear:
+        return _none("no m ≠ 1 steady states with D = 0 or CI ≥ 1e5 and first variations")
+    ratio = _finite(np.concatenate(linear))
+    dev = _finite(np.concatenate(deviation)) if deviation else np.empty(0)
+    med_dev = float(np.median(dev)) if dev.size else math.nan
+    return Measurement(
+        float(np.median(ratio)),
+        None,
+        len(runs),
+        bool(ratio.max() <= claim.tolerance),
+        bool(dev.size and med_dev <= claim.corrected_tolerance),
+        f"|linear / quadratic term| of J2[h + εg] − J2[h] at the step scale: median "
+        f"{_g(float(np.median(ratio)))}, range {_g(ratio.min())}–{_g(ratio.max())} over "
+        f"{ratio.size} variations ({len(runs)} run(s)): δJ2 ≠ 0",
+        f"δJ2 against p∫g (p = (m−1)/m) for g = φ(h): median |δJ2 − p∫g|/|p∫g| = {_g(med_dev)} "
+        "on the grid (J2 uses cell gradients, the steady state the D∞ facet slope, which "
+        "differ on rough surfaces); on the closed-form disc a = r/2 δJ2 = p∫g holds to 5e-8 "
+        "(tests/unit/test_variational_sv_lines.py)",
+    )
+
+
 def measure_dual(diags: Diagnostics, claim: Claim) -> Measurement:
     runs = [
         d
@@ -680,6 +714,26 @@ REGISTRY: tuple[Claim, ...] = (
         corrected_statement=None,
         corrected_tolerance=None,
         measure=measure_sv_along,
+    ),
+    Claim(
+        id="j2-critical-point",
+        where="§4.3 (eqs. functional_D0_C_DZ, 2nd_var_D0: 'the second variation at the "
+        "critical points')",
+        statement="Steady states are critical points of J2[h] = (U/K)^(1/m)∫|∇h|^((m−1)/m), so "
+        "the sign of δ²J2 classifies them as minima or maxima.",
+        paper_value="δJ2 = 0 at steady states",
+        method=f"{_NEGL}: exact first variation δJ2[g] of the discrete J2 for the along-flow and "
+        "random variations, against the quadratic term: 2|δJ2| / (|δ²J2| ε_s) with ε_s the step "
+        "at which a cell gradient of h + εg can first vanish",
+        tolerance=0.01,
+        tolerance_text="≤ 0.01 for every variation (the curvature decides the extremum over a "
+        "step only if the linear term is negligible there; at a critical point it is of the "
+        "order of the steady-state residual, ~1e-6)",
+        corrected_statement="At a D = 0 steady state δJ2[g] = p∫g, p = (m−1)/m (from "
+        "∇·(a ŝ) = 1): steady states are critical points of J2 − p∫h, whose second variation is "
+        "δ²J2 — the paper's curvature analysis applies to that functional",
+        corrected_tolerance=0.1,
+        measure=measure_j2_critical,
     ),
     Claim(
         id="second-variation-general",
