@@ -2,7 +2,7 @@
 
 Each test runs snakemake as a subprocess in a temporary working directory holding only a
 config/config.yaml, with the repository's Snakefile (-s), so results/, logs/ and figures/ land
-in the temporary directory.
+in the temporary directory (helpers in tests/workflow/helpers.py).
 """
 
 from __future__ import annotations
@@ -11,7 +11,6 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
@@ -19,62 +18,16 @@ import pytest
 import yaml
 
 from landvar import io
+from tests.workflow.helpers import (
+    SNAKEMAKE,
+    dry_run_jobs,
+    make_workdir,
+    planned_jobs,
+    snakemake,
+    tiny_config,
+)
 
 pytestmark = pytest.mark.workflow
-
-REPO = Path(__file__).resolve().parents[2]
-TINY = Path(__file__).with_name("config") / "config.yaml"
-SNAKEMAKE = [sys.executable, "-m", "snakemake", "-s", str(REPO / "Snakefile")]
-
-
-def snakemake(workdir: Path, *args: str, check: bool = True, timeout: float = 900):
-    env = dict(os.environ)
-    env.setdefault("NUMBA_CACHE_DIR", str(workdir.parent / "numba-cache"))
-    out = subprocess.run(
-        [*SNAKEMAKE, "-d", str(workdir), *args],
-        capture_output=True,
-        text=True,
-        env=env,
-        timeout=timeout,
-    )
-    if check and out.returncode != 0:
-        raise AssertionError(f"snakemake {' '.join(args)} failed:\n{out.stdout}\n{out.stderr}")
-    return out
-
-
-def make_workdir(root: Path, config: dict | None = None) -> Path:
-    work = root / "work"
-    (work / "config").mkdir(parents=True)
-    if config is None:
-        shutil.copy(TINY, work / "config" / "config.yaml")
-    else:
-        (work / "config" / "config.yaml").write_text(yaml.safe_dump(config))
-    return work
-
-
-def tiny_config() -> dict:
-    return yaml.safe_load(TINY.read_text())
-
-
-def planned_jobs(workdir: Path, *args: str) -> dict[str, int]:
-    """Jobs a dry run would execute, by rule (parsed from snakemake's job-stats table)."""
-    out = snakemake(workdir, "-n", "--cores", "1", *args)
-    counts: dict[str, int] = {}
-    text = out.stdout + out.stderr
-    in_table = False
-    for line in text.splitlines():
-        parts = line.split()
-        if parts[:2] == ["job", "count"]:
-            in_table = True
-            continue
-        if in_table:
-            if len(parts) == 2 and parts[1].isdigit():
-                if parts[0] == "total":
-                    break
-                counts[parts[0]] = int(parts[1])
-            elif parts and not set(parts[0]) <= {"-"}:
-                break
-    return counts
 
 
 @pytest.fixture(scope="module")
@@ -124,6 +77,41 @@ def test_dry_run_lists_the_expected_jobs(tmp_path: Path) -> None:
         "all",
     ):
         assert counts[rule] == 1, rule
+
+
+def _resources_at(tmp_path: Path, n: int) -> dict[str, dict[str, int | str]]:
+    """Resources of one job per heavy rule when the square domain and the OCN lattice are n²."""
+    cfg = tiny_config()
+    cfg["domains"]["square"].update(nx=n, ny=n)
+    cfg["ocn"]["lattices"]["small"].update(nx=n, ny=n)
+    jobs = dry_run_jobs(make_workdir(tmp_path / f"n{n}", cfg), "--cores", "1")
+    case = {"case": "square_m0.5_ci1e3"}
+    net = {"net": "small_gamma0.5_min_seed1"}
+    wanted = {
+        "lem_steady_state": case,
+        "diagnose_lem": case,
+        "ocn_optimise": net,
+        "diagnose_ocn": net,
+    }
+    found = {j.rule: j.resources for j in jobs if wanted.get(j.rule) == j.wildcards}
+    assert set(found) == set(wanted), found
+    return found
+
+
+def test_resources_scale_with_the_grid(tmp_path: Path) -> None:
+    """A 1024² run asks SLURM for more memory, and its solvers for more time, than a 100² one.
+
+    These are the resources snakemake resolves from the rules (common.smk) and passes to the
+    SLURM executor as --mem and -t (the cluster test checks them against sacct).
+    """
+    small = _resources_at(tmp_path, 100)
+    large = _resources_at(tmp_path, 1024)
+    for rule in small:
+        assert large[rule]["mem_mb"] > small[rule]["mem_mb"], rule
+    # the solvers' time limits grow with the grid; the diagnostics' is a fixed 30 min (the
+    # diagnostics of a 1024² LEM file took 70 s on a busy core)
+    for rule in ("lem_steady_state", "ocn_optimise"):
+        assert large[rule]["runtime"] > small[rule]["runtime"], rule
 
 
 # --------------------------------------------------------------------------- bad configs
