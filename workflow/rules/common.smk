@@ -294,8 +294,11 @@ def _nodes(case_table, case):
 
 
 def lem_mem_mb(wildcards):
-    # sparse LU fill-in grows ~N log N; 1 GB floor covers numba, xarray and the interpreter
-    return int(1000 + _nodes(LEM_CASES, wildcards.case) / 50)
+    # Peak RSS of `landvar lem` (one sparse LU per step; /usr/bin/time -f %M, 5 steps) was
+    # 0.39 GB at 256^2, 0.99 GB at 512^2 and 3.6 GB at 1024^2, i.e. ~3.4 kB per node;
+    # `landvar diagnose` of the 1024^2 file peaked at 2.0 GB. A 1 GB floor for the
+    # interpreter, numba and xarray plus twice that slope: 8 GB at 1024^2, 1.1 GB at 101^2.
+    return int(1000 + _nodes(LEM_CASES, wildcards.case) / 150)
 
 
 def lem_runtime(wildcards):
