@@ -21,9 +21,10 @@ test: $(STAMP)
 	$(BIN)/python -m pytest
 
 ## cluster-test: bring up a one-node SLURM cluster on this machine (root; installs Debian's
-## slurm-wlm), run the cluster tests through it, and stop it again
+## slurm-wlm), run the cluster tests through it, and stop it again (-s: the log shows the
+## SLURM job ids and times the tests print)
 cluster-test: $(STAMP)
-	LANDVAR_CLUSTER_TESTS=1 $(BIN)/python -m pytest tests/cluster -m cluster -v
+	LANDVAR_CLUSTER_TESTS=1 $(BIN)/python -m pytest tests/cluster -m cluster -v -s
 
 ## figures: regenerate every figure and claims.md with snakemake
 figures: $(STAMP)

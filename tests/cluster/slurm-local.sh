@@ -258,6 +258,10 @@ AccountingStorageHost=localhost
 JobAcctGatherType=jobacct_gather/linux
 JobAcctGatherFrequency=30
 JobCompType=jobcomp/none
+# Also record each job's comment (the Snakemake plugin writes rule_<rule>_wildcards_<values>
+# there), its batch script and its environment, so that sacct -o Comment, sacct -B -j ID and
+# sacct --env-vars -j ID show which rule a job ran, with which interpreter and environment.
+AccountingStoreFlags=job_comment,job_env,job_script
 # Finished jobs stay visible to squeue/scontrol for 300 s (the plugin's squeue status mode needs
 # MinJobAge >= 3 x its first-poll delay).
 MinJobAge=300
