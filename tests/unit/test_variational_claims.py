@@ -262,14 +262,19 @@ def test_beta_and_similarity():
 
 
 def test_channelization_threshold():
-    def run(ci, defect, m=1.0):
-        return lem(m=m, D=0.005, ci=ci, symmetry_defect=defect)
+    def run(ci, max_a, m=1.0):
+        # a = A/dx with dx = 0.5 m: max_a [m] is 2 * max area in cells; l = 100 m
+        cells = np.array([1.0, 3.0, 2.0 * max_a])
+        return lem(m=m, D=0.005, ci=ci, dx=0.5, length=100.0, area_cells=cells, symmetry_defect=0.0)
 
-    good = [run(10.0, 1e-8), run(100.0, 0.2), run(1e3, 0.3)]
-    assert verdict_of("channelization-threshold", good).verdict == REPRODUCED
-    bad = [run(10.0, 1e-8), run(100.0, 0.2), run(1e3, 1e-7)]  # smooth again above threshold
+    good = [run(10.0, 50.0), run(100.0, 700.0), run(1e3, 2000.0)]
+    row = verdict_of("channelization-threshold", good)
+    assert row.verdict == REPRODUCED and "unchannelled at CI 10; channelled at CI 100, 1e+03" in (
+        row.measurement.summary
+    )
+    bad = [run(10.0, 50.0), run(100.0, 700.0), run(1e3, 60.0)]  # smooth again above threshold
     assert verdict_of("channelization-threshold", bad).verdict == CONTRADICTED
-    one_class = [run(10.0, 1e-8), run(20.0, 1e-8)]
+    one_class = [run(10.0, 50.0), run(20.0, 99.0)]
     assert verdict_of("channelization-threshold", one_class).verdict == NOT_MEASURED
 
 

@@ -331,6 +331,16 @@ def _nodes(case_table, case):
     return c["nx"] * c["ny"]
 
 
+def diagnose_lem_options(wildcards):
+    """``--x-window`` of Fig. 6 for the runs of the fig6 sweep: the mean profile, and the
+    claim on its shape, are taken over the window the figure and the paper use."""
+    case = LEM_CASES.get(wildcards.case, {})
+    window = FIG.get("fig6", {}).get("x_range")
+    if window and "fig6" in case.get("sweeps", []):
+        return "--x-window {} {}".format(*window)
+    return ""
+
+
 def lem_mem_mb(wildcards):
     # Peak RSS of `landvar lem` (one sparse LU per step; /usr/bin/time -f %M, 5 steps) was
     # 0.39 GB at 256^2, 0.99 GB at 512^2 and 3.6 GB at 1024^2, i.e. ~3.4 kB per node;

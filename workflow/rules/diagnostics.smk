@@ -17,8 +17,9 @@ rule diagnose_lem:
     params:
         landvar=LANDVAR,
         code=code_hash("variational", "routing", "commands/diagnose.py"),
+        options=diagnose_lem_options,
     shell:
-        "{params.landvar} diagnose --lem {input} --out {output} > {log} 2>&1"
+        "{params.landvar} diagnose --lem {input} --out {output} {params.options} > {log} 2>&1"
 
 
 rule diagnose_ocn:

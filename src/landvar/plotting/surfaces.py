@@ -156,8 +156,8 @@ def figure_long_profiles(
     by its maximum (its value in the legend) so that the shapes compare; (b, c) normalized h
     fields of two CI values (unchannelled and channelized)."""
     ordered = sorted(states, key=lambda s: s.ci or np.inf)
-    fig = new_figure(7.0, 4.6)
-    grid = fig.add_gridspec(2, 2, width_ratios=[1, 2.2], wspace=0.25, hspace=0.35)
+    fig = new_figure(8.0, 4.6)
+    grid = fig.add_gridspec(2, 2, width_ratios=[1, 2.6], wspace=0.3, hspace=0.45)
     ax = fig.add_subplot(grid[:, 0])
     cmap = _cmap()
     for k, state in enumerate(ordered):
@@ -189,5 +189,5 @@ def figure_long_profiles(
         sub.set_title(f"({'bc'[k]}) {ci_label(ci)}", loc="left")
         sub.set_xlabel("x [m]")
         sub.set_ylabel("y [m]")
-        fig.colorbar(im, ax=sub, shrink=0.8, pad=0.01, label=r"$h/h_{max}$")
+        fig.colorbar(im, ax=sub, shrink=0.8, pad=0.04, label=r"$h/h_{max}$")
     return fig

@@ -556,14 +556,23 @@ def _groups(runs):
     return out
 
 
+def _max_a_over_length(d: Mapping[str, object]) -> float:
+    """Largest interior specific catchment area over the domain's length l (a = A/dx)."""
+    return float(_arr(d, "area_cells").max()) * _num(d, "dx") / _num(d, "length")
+
+
 def measure_channelization(diags: Diagnostics, claim: Claim) -> Measurement:
-    runs = [d for d in _lem(diags) if _diffusive(d) and np.isfinite(_num(d, "symmetry_defect"))]
+    runs = [
+        d
+        for d in _lem(diags)
+        if _diffusive(d) and _arr(d, "area_cells").size and np.isfinite(_num(d, "length"))
+    ]
     if not runs:
         return _none("no steady states with K > 0 and D > 0")
     parts, monotone, both = [], True, 0
     for (m, ny, nx), group in sorted(_groups(runs).items()):
         group = sorted(group, key=lambda d: _num(d, "ci"))
-        chan = [_num(d, "symmetry_defect") > claim.tolerance for d in group]
+        chan = [_max_a_over_length(d) >= claim.tolerance for d in group]
         cis = [_num(d, "ci") for d in group]
         if any(chan) and not all(chan):
             both += 1
@@ -577,6 +586,7 @@ def measure_channelization(diags: Diagnostics, claim: Claim) -> Measurement:
             f"; channelled at CI {', '.join(_g(c) for c in above) or '—'}"
         )
     holds: bool | None = monotone if (both or not monotone) else None
+    ratios = ", ".join(f"{_g(_num(d, 'ci'))}: {_g(_max_a_over_length(d))}" for d in runs)
     defects = ", ".join(f"{_g(_num(d, 'ci'))}: {_e(_num(d, 'symmetry_defect'))}" for d in runs)
     return Measurement(
         float(both),
@@ -585,9 +595,16 @@ def measure_channelization(diags: Diagnostics, claim: Claim) -> Measurement:
         holds,
         None,
         "; ".join(parts),
-        f"symmetry defect by CI: {defects}"
+        f"max a / l by CI: {ratios}; symmetry defect ‖h − P_sym h‖/‖h‖ by CI (secondary; "
+        f"unchannelled states keep ~1e-4–3e-3 of D∞ tie-breaking along their divides): "
+        f"{defects}"
         + ("" if both else "; no series contains both classes, so no threshold is bracketed"),
     )
+
+
+def _relief(d: Mapping[str, object]) -> float:
+    h = _finite(_arr(d, "profile_h"))
+    return float(h.max()) if h.size else math.nan
 
 
 def measure_fig6(diags: Diagnostics, claim: Claim) -> Measurement:
@@ -614,8 +631,22 @@ def measure_fig6(diags: Diagnostics, claim: Claim) -> Measurement:
             )
         )
     n = sum(len(g) for g in groups.values())
+    relief = "; ".join(
+        ", ".join(
+            f"CI {_g(_num(d, 'ci'))}: {_g(_relief(d))} m"
+            for d in sorted(group, key=lambda d: _num(d, "ci"))
+        )
+        for _, group in sorted(groups.items())
+    )
     return Measurement(
-        float(n), None, n, increasing, None, "profile fullness mean(h̄)/max(h̄): " + "; ".join(parts)
+        float(n),
+        None,
+        n,
+        increasing,
+        None,
+        "profile fullness mean(h̄)/max(h̄): " + "; ".join(parts),
+        f"the profile's relief max(h̄) falls with CI ({relief}): 'flatter' in absolute height "
+        "holds trivially; the claim is read as the shape the caption calls 'more uniform'",
     )
 
 
@@ -816,11 +847,12 @@ REGISTRY: tuple[Claim, ...] = (
         statement="Steady states are smooth and unchannelled at low CI and channelled above a "
         "critical CI.",
         paper_value="CI_cr ≈ 37 (m = 1, stripe)",
-        method="steady states with K, D > 0 grouped by m and grid: symmetry defect "
-        "‖h − P_sym h‖/‖h‖ (P_sym: average over the domain's symmetries) against CI",
-        tolerance=1e-3,
-        tolerance_text="channelled if defect > 1e-3 (unchannelled steady states are symmetric to "
-        "the solver tolerance, channels break the symmetry at O(0.1)); one transition per series",
+        method="steady states with K, D > 0 grouped by m and grid: the largest specific "
+        "catchment area a over the distance l between the h = 0 edges, against CI",
+        tolerance=1.0,
+        tolerance_text="channelled if max a ≥ l: without converging flow a is at most the flow "
+        "path length, ≤ l/2 from a smooth divide to the nearest edge, so a ≥ l needs flow "
+        "concentrated at least 2-fold (a channel); one transition per series",
         corrected_statement=None,
         corrected_tolerance=None,
         measure=measure_channelization,
