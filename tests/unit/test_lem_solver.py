@@ -216,12 +216,13 @@ def test_a_frozen_area_cycle_is_left_by_the_newton_probe(monkeypatch):
 
 def test_a_probe_that_does_not_pay_off_is_discarded(monkeypatch):
     # A probe is kept only if it converges or gains PROBE_GAIN; with the gain out of reach
-    # (0) and a tolerance no probe can reach (1e-15: below round-off of the residual), every
+    # (0) and a tolerance no probe can reach (1e-300: residuals floor at round-off, ~1e-15; 1e-15
+    # itself was reached once the routing's summation order changed), every
     # probe must be discarded, so the run is step for step the run without probes.
     from landvar.lem import solver
 
     p = LEMParams.from_ci(
-        1e3, nx=31, ny=31, dx=100.0 / 30, m=0.5, D=D, U=U, max_steps=150, tol=1e-15
+        1e3, nx=31, ny=31, dx=100.0 / 30, m=0.5, D=D, U=U, max_steps=150, tol=1e-300
     )
     monkeypatch.setattr(solver, "PROBE_GAIN", 0.0)
     monkeypatch.setattr(solver, "PROBE_STALL_STEPS", 1)  # probe at every stalled step
