@@ -17,7 +17,18 @@ k     cardinal  diagonal  flow direction (from +x)
 ====  ========  ========  ==========================
 
 The eight neighbours are numbered by direction ``d`` (0 E, 1 NE, 2 N, 3 NW, 4 W, 5 SW, 6 S, 7 SE);
-receivers of a node are always listed in increasing ``d``.
+facet ``k`` spans directions ``k`` and ``(k + 1) % 8``. Receivers of a node are always listed
+in increasing ``d``, and ``mask`` has bit ``d`` set for each of them, so the ``c``-th set bit of
+a node's mask is the direction of its receiver in column ``c``.
+
+Speed notes (why the kernels look the way they do): the facet pass is written so that LLVM
+vectorizes it -- neighbours are read through row views at non-negative constant offsets
+(numba's negative-index wraparound otherwise turns every load into a gather), every choice is
+a select rather than a branch, and results go to row-local buffers first (the compiler cannot
+prove that the output arguments do not alias, and then does not vectorize). The graph kernels
+walk the 1-byte receiver mask instead of the (N, 2) int64 receivers, and keep their pushes
+branch-free: the graph traversal is bound by memory latency and mispredicted branches, not
+arithmetic.
 """
 
 from __future__ import annotations
@@ -33,6 +44,15 @@ DIR_DCOL = np.array([1, 1, 0, -1, -1, -1, 0, 1], dtype=np.int64)
 # facet k -> direction of its cardinal and diagonal neighbour
 FACET_CARDINAL = np.array([0, 2, 2, 4, 4, 6, 6, 0], dtype=np.int64)
 FACET_DIAGONAL = np.array([1, 1, 3, 3, 5, 5, 7, 7], dtype=np.int64)
+
+# receiver mask m (bit d: flow to direction d) -> number of receivers, and the directions of
+# the first and second one (8: none)
+MASK_COUNT = np.array([bin(m).count("1") for m in range(256)], dtype=np.int64)
+MASK_FIRST = np.array([(m & -m).bit_length() - 1 if m else 8 for m in range(256)], dtype=np.int64)
+MASK_SECOND = np.array(
+    [((m & (m - 1)) & -(m & (m - 1))).bit_length() - 1 if m & (m - 1) else 8 for m in range(256)],
+    dtype=np.int64,
+)
 
 
 def _atan_coefficients(degree: int = 11) -> np.ndarray:
@@ -74,28 +94,104 @@ def _atan_unit(x: float) -> float:
 
 
 @njit(cache=True, inline="always")
-def _better(q: float, k: int, best: float, kb: int) -> tuple[float, int]:
-    return (q, k) if q > best else (best, kb)
-
-
-@njit(cache=True, inline="always")
 def _edge_sq(drop: float, weight: float) -> float:
     # squared slope (x dx^2) along one edge of the facets; weight 1/2 for diagonals (sqrt 2 dx)
     return weight * drop * drop if drop > 0.0 else -1.0
 
 
 @njit(cache=True, inline="always")
-def _inside_sq(e0: float, e1: float, e2: float) -> float:
-    # squared slope (x dx^2) of a facet whose gradient lies strictly inside it (0 < r < pi/4)
-    d1 = e0 - e1
-    d2 = e1 - e2
+def _inside_sq(d1: float, d2: float) -> float:
+    # squared slope (x dx^2) of a facet whose gradient lies strictly inside it (0 < r < pi/4),
+    # d1 = e0 - e1, d2 = e1 - e2
     return d1 * d1 + d2 * d2 if (d2 > 0.0) & (d2 < d1) else -1.0
+
+
+@njit(cache=True, inline="always")
+def _take_edge(q, d, best, second, kb):
+    # one step of the streaming tournament: the first strictly steepest candidate wins, and
+    # ``second`` keeps the best of all the others (``second == best`` <=> an exact tie)
+    take = q > best
+    return (q if take else best), max(second, min(q, best)), (d if take else kb)
+
+
+@njit(cache=True, inline="always")
+def _take_inside(d1, d2, k, best, second, kb, b1, b2):
+    # the same for a facet interior, also carrying the winner's (d1, d2) for its angle
+    q = _inside_sq(d1, d2)
+    take = q > best
+    return (
+        (q if take else best),
+        max(second, min(q, best)),
+        (k if take else kb),
+        (d1 if take else b1),
+        (d2 if take else b2),
+    )
+
+
+@njit(cache=True, inline="always")
+def _offset(d, nx):
+    # flat offset of direction d, by arithmetic (a table lookup would be a vector gather)
+    drow = ((d >= 1) & (d <= 3)) * 1 - (d >= 5) * 1
+    dcol = ((d <= 1) | (d == 7)) * 1 - ((d >= 3) & (d <= 5)) * 1
+    return drow * nx + dcol
+
+
+@njit(cache=True)
+def _offsets(nx):
+    off = np.empty(9, dtype=np.int64)  # direction d -> flat offset; 8 (no receiver) -> 0
+    for d in range(8):
+        off[d] = DIR_DROW[d] * nx + DIR_DCOL[d]
+    off[8] = 0
+    off_c = np.empty(8, dtype=np.int64)  # facet k -> offset of its cardinal neighbour
+    off_g = np.empty(8, dtype=np.int64)  # facet k -> offset of its diagonal neighbour
+    for k in range(8):
+        off_c[k] = off[(k + 1) & 6]
+        off_g[k] = off[k | 1]
+    return off, off_c, off_g
+
+
+@njit(cache=True, error_model="numpy")
+def _tie_weights(z, i, best, off, off_c, off_g, weight):
+    """Flow fractions ``weight[d]`` of node ``i`` split equally between all its candidates of
+    squared slope ``best`` (scalar code, for the rare tied nodes). Returns the count."""
+    e0 = z[i]
+    count = 0
+    for d in range(8):
+        weight[d] = 0.0
+        count += _edge_sq(e0 - z[i + off[d]], 1.0 if (d & 1) == 0 else 0.5) == best
+    for k in range(8):
+        e1 = z[i + off_c[k]]
+        count += _inside_sq(e0 - e1, e1 - z[i + off_g[k]]) == best
+    share = 1.0 / count
+    for d in range(8):
+        if _edge_sq(e0 - z[i + off[d]], 1.0 if (d & 1) == 0 else 0.5) == best:
+            weight[d] += share
+    for k in range(8):
+        e1 = z[i + off_c[k]]
+        e2 = z[i + off_g[k]]
+        if _inside_sq(e0 - e1, e1 - e2) == best:
+            frac = _atan_unit((e1 - e2) / (e0 - e1)) / QUARTER_PI
+            weight[(k + 1) & 6] += share * (1.0 - frac)
+            weight[k | 1] += share * frac
+    return count
+
+
+@njit(cache=True, inline="always")
+def _clear(i, receivers, proportions, slope, angle, facet, mask):
+    receivers[2 * i] = -1
+    receivers[2 * i + 1] = -1
+    proportions[2 * i] = 0.0
+    proportions[2 * i + 1] = 0.0
+    slope[i] = 0.0
+    angle[i] = 0.0
+    facet[i] = -1
+    mask[i] = 0
 
 
 # error_model="numpy": float division without Python's zero check, so the passes stay
 # branch-free (every division here is guarded or harmless)
 @njit(cache=True, parallel=True, error_model="numpy")
-def dinf_facets(z, ny, nx, dx, split_ties, width, receivers, proportions, slope, angle, facet):
+def dinf_facets(z, ny, nx, dx, split_ties, receivers, proportions, slope, angle, facet, mask):
     """Steepest D-infinity facet of every node, written into the output arrays.
 
     A facet's (clipped) slope is either the slope of its interior gradient, when
@@ -106,219 +202,289 @@ def dinf_facets(z, ny, nx, dx, split_ties, width, receivers, proportions, slope,
     (symmetric surfaces) split the flow equally between the tied candidates when
     ``split_ties``, so the result commutes with the symmetries of the square; without, the
     first candidate wins (at most two receivers). Edge nodes and nodes without a descending
-    facet get no receivers, slope 0, angle 0 and facet -1.
+    facet get no receivers, slope 0, angle 0, facet -1 and mask 0.
 
-    Each row is done in two branch-free passes that the compiler can vectorize, then a scalar
-    pass over its (rare) tied nodes.
+    Each row is one branch-free, vectorized pass (a streaming tournament over the 16
+    candidates, then the receivers of the winner) into row buffers that are copied out, then
+    a scalar pass over its (rare) tied nodes.
 
     Parameters
     ----------
     z : float64[ny*nx]
         Elevation [m] (flat).
-    width : int
-        Number of receiver columns in ``receivers``/``proportions`` (>= 2).
-    receivers, proportions : int64[N, width], float64[N, width]
-        Receiver indices (-1 padding) and flow fractions (outputs).
+    receivers, proportions : int64[2N], float64[2N]
+        Flat views of (N, 2) arrays: receiver indices (-1 padding) and flow fractions (outputs).
+        A tied node with more than two receivers gets its first two here (see :func:`dinf_ties`).
     slope, angle : float64[N]
         Steepest facet slope [1] and its facet angle r [rad] (outputs).
     facet : int8[N]
         Index of a steepest facet (outputs; for an edge, the lower-numbered facet holding it).
+    mask : uint8[N]
+        Bit d set for every receiver in direction d (outputs; all of them, even beyond two).
 
     Returns
     -------
     (int, int)
         Number of interior nodes without any descending facet (pits and flats), and the largest
-        number of receivers any node needs (if larger than ``width`` the call must be repeated
-        with a wider output).
+        number of receivers any node needs (if larger than 2, call :func:`dinf_ties` on wider
+        arrays).
     """
-    off = np.empty(8, dtype=np.int64)
-    for d in range(8):
-        off[d] = DIR_DROW[d] * nx + DIR_DCOL[d]
-    off_c = np.empty(8, dtype=np.int64)  # facet k -> offset of its cardinal neighbour
-    off_g = np.empty(8, dtype=np.int64)  # facet k -> offset of its diagonal neighbour
-    for k in range(8):
-        off_c[k] = off[(k + 1) & 6]
-        off_g[k] = off[k | 1]
+    off, off_c, off_g = _offsets(nx)
     pits_row = np.zeros(ny, dtype=np.int64)
     need_row = np.zeros(ny, dtype=np.int64)
+    m = nx - 2  # interior nodes per row
     for row in prange(ny):
         base = row * nx
-        edge_row = row == 0 or row == ny - 1
-        for col in range(nx):
-            i = base + col
-            # columns beyond the first two, and every output of edge nodes; pass 2 writes
-            # the rest exactly once
-            for w in range(2, width):
-                receivers[i, w] = -1
-                proportions[i, w] = 0.0
-            if edge_row or col == 0 or col == nx - 1:
-                receivers[i, 0] = -1
-                receivers[i, 1] = -1
-                proportions[i, 0] = 0.0
-                proportions[i, 1] = 0.0
-                slope[i] = 0.0
-                angle[i] = 0.0
-                facet[i] = -1
-        if edge_row:
+        if row == 0 or row == ny - 1:
+            for col in range(nx):
+                _clear(base + col, receivers, proportions, slope, angle, facet, mask)
             continue
-        bq = np.empty(nx, dtype=np.float64)
-        bk = np.empty(nx, dtype=np.int64)
-        bt = np.empty(nx, dtype=np.int64)
-        # pass 1: the 16 candidate slopes and the steepest one (straight-line code)
-        for col in range(1, nx - 1):
-            i = base + col
-            e0 = z[i]
-            ze = z[i + 1]
-            zne = z[i + nx + 1]
-            zn = z[i + nx]
-            znw = z[i + nx - 1]
-            zw = z[i - 1]
-            zsw = z[i - nx - 1]
-            zs = z[i - nx]
-            zse = z[i - nx + 1]
-            # candidates 0..7: edges in direction d (E NE N NW W SW S SE)
-            c0 = _edge_sq(e0 - ze, 1.0)
-            c1 = _edge_sq(e0 - zne, 0.5)
-            c2 = _edge_sq(e0 - zn, 1.0)
-            c3 = _edge_sq(e0 - znw, 0.5)
-            c4 = _edge_sq(e0 - zw, 1.0)
-            c5 = _edge_sq(e0 - zsw, 0.5)
-            c6 = _edge_sq(e0 - zs, 1.0)
-            c7 = _edge_sq(e0 - zse, 0.5)
-            # candidates 8..15: interiors of facets k = 0..7
-            f0 = _inside_sq(e0, ze, zne)
-            f1 = _inside_sq(e0, zn, zne)
-            f2 = _inside_sq(e0, zn, znw)
-            f3 = _inside_sq(e0, zw, znw)
-            f4 = _inside_sq(e0, zw, zsw)
-            f5 = _inside_sq(e0, zs, zsw)
-            f6 = _inside_sq(e0, zs, zse)
-            f7 = _inside_sq(e0, ze, zse)
-            best, kb = c0, 0
-            best, kb = _better(c1, 1, best, kb)
-            best, kb = _better(c2, 2, best, kb)
-            best, kb = _better(c3, 3, best, kb)
-            best, kb = _better(c4, 4, best, kb)
-            best, kb = _better(c5, 5, best, kb)
-            best, kb = _better(c6, 6, best, kb)
-            best, kb = _better(c7, 7, best, kb)
-            best, kb = _better(f0, 8, best, kb)
-            best, kb = _better(f1, 9, best, kb)
-            best, kb = _better(f2, 10, best, kb)
-            best, kb = _better(f3, 11, best, kb)
-            best, kb = _better(f4, 12, best, kb)
-            best, kb = _better(f5, 13, best, kb)
-            best, kb = _better(f6, 14, best, kb)
-            best, kb = _better(f7, 15, best, kb)
-            bq[col] = best
-            bk[col] = kb
-            bt[col] = (
-                (c0 == best) + (c1 == best) + (c2 == best) + (c3 == best)
-                + (c4 == best) + (c5 == best) + (c6 == best) + (c7 == best)
-                + (f0 == best) + (f1 == best) + (f2 == best) + (f3 == best)
-                + (f4 == best) + (f5 == best) + (f6 == best) + (f7 == best)
-            )  # fmt: skip
-        # pass 2: receivers, proportions, slope and angle of the steepest candidate
+        _clear(base, receivers, proportions, slope, angle, facet, mask)
+        _clear(base + nx - 1, receivers, proportions, slope, angle, facet, mask)
+        # rows below, at and above; node col + 1 of this row sees its neighbours at col,
+        # col + 1 and col + 2 of these views
+        zs = z[base - nx : base]
+        zc = z[base : base + nx]
+        zn = z[base + nx : base + 2 * nx]
+        bq = np.empty(m, dtype=np.float64)
+        tied = np.empty(m, dtype=np.bool_)
+        r0 = np.empty(m, dtype=np.int64)
+        r1 = np.empty(m, dtype=np.int64)
+        p0 = np.empty(m, dtype=np.float64)
+        p1 = np.empty(m, dtype=np.float64)
+        sb = np.empty(m, dtype=np.float64)
+        ab = np.empty(m, dtype=np.float64)
+        fb = np.empty(m, dtype=np.int8)
+        mb = np.empty(m, dtype=np.uint8)
         pits = 0
         ties = 0
         need = 0
-        for col in range(1, nx - 1):
-            i = base + col
-            best = bq[col]
-            kb = bk[col]
+        for col in range(m):
+            i = base + col + 1
+            e0 = zc[col + 1]
+            ze = zc[col + 2]
+            zne = zn[col + 2]
+            znn = zn[col + 1]
+            znw = zn[col]
+            zw = zc[col]
+            zsw = zs[col]
+            zss = zs[col + 1]
+            zse = zs[col + 2]
+            # candidates 0..7: edges in direction d (E NE N NW W SW S SE)
+            best, second, kb = _edge_sq(e0 - ze, 1.0), -2.0, 0
+            best, second, kb = _take_edge(_edge_sq(e0 - zne, 0.5), 1, best, second, kb)
+            best, second, kb = _take_edge(_edge_sq(e0 - znn, 1.0), 2, best, second, kb)
+            best, second, kb = _take_edge(_edge_sq(e0 - znw, 0.5), 3, best, second, kb)
+            best, second, kb = _take_edge(_edge_sq(e0 - zw, 1.0), 4, best, second, kb)
+            best, second, kb = _take_edge(_edge_sq(e0 - zsw, 0.5), 5, best, second, kb)
+            best, second, kb = _take_edge(_edge_sq(e0 - zss, 1.0), 6, best, second, kb)
+            best, second, kb = _take_edge(_edge_sq(e0 - zse, 0.5), 7, best, second, kb)
+            # candidates 8..15: interiors of facets k = 0..7, (d1, d2) = (e0 - e1, e1 - e2)
+            de = e0 - ze
+            dn = e0 - znn
+            dw = e0 - zw
+            ds = e0 - zss
+            d1, d2 = 1.0, 0.0
+            best, second, kb, d1, d2 = _take_inside(de, ze - zne, 8, best, second, kb, d1, d2)
+            best, second, kb, d1, d2 = _take_inside(dn, znn - zne, 9, best, second, kb, d1, d2)
+            best, second, kb, d1, d2 = _take_inside(dn, znn - znw, 10, best, second, kb, d1, d2)
+            best, second, kb, d1, d2 = _take_inside(dw, zw - znw, 11, best, second, kb, d1, d2)
+            best, second, kb, d1, d2 = _take_inside(dw, zw - zsw, 12, best, second, kb, d1, d2)
+            best, second, kb, d1, d2 = _take_inside(ds, zss - zsw, 13, best, second, kb, d1, d2)
+            best, second, kb, d1, d2 = _take_inside(ds, zss - zse, 14, best, second, kb, d1, d2)
+            best, second, kb, d1, d2 = _take_inside(de, ze - zse, 15, best, second, kb, d1, d2)
             routed = best > 0.0
             is_edge = kb < 8
             k = kb - 8 if not is_edge else max(kb - 1, 0)  # facet; an edge's lower facet
-            d2 = z[i + off_c[k]] - z[i + off_g[k]]
-            d1 = z[i] - z[i + off_c[k]]
-            r_in = _atan_unit(min(max(d2 / d1 if d1 > 0.0 else 0.0, 0.0), 1.0))
-            r = (QUARTER_PI if (kb & 1) == 1 else 0.0) if is_edge else r_in
+            # (d1, d2) = (1, 0) unless an interior won: then 0 < d2 < d1
+            r = (QUARTER_PI if (kb & 1) == 1 else 0.0) if is_edge else _atan_unit(d2 / d1)
             frac = r / QUARTER_PI
-            odd = (k & 1) == 1  # odd facets list the diagonal (lower direction) first
-            first = off[kb] if is_edge else (off_g[k] if odd else off_c[k])
-            second = off_c[k] if odd else off_g[k]
-            p_first = 1.0 if is_edge else (frac if odd else 1.0 - frac)
-            two = routed and not is_edge
-            receivers[i, 0] = i + first if routed else -1
-            proportions[i, 0] = p_first if routed else 0.0
-            receivers[i, 1] = i + second if two else -1
-            proportions[i, 1] = 1.0 - p_first if two else 0.0
-            slope[i] = np.sqrt(best) / dx if routed else 0.0
-            angle[i] = r if routed else 0.0
-            facet[i] = k if routed else -1
+            # facet k spans directions k and k + 1 (k = 7: 7 and 0); the cardinal one is the
+            # first in increasing d for even k and for k = 7
+            last = k == 7
+            cardinal_first = ((k & 1) == 0) | last
+            d_first = kb if is_edge else (0 if last else k)
+            d_second = 7 if last else k + 1
+            p_first = 1.0 if is_edge else (1.0 - frac if cardinal_first else frac)
+            two = routed & (not is_edge)
+            bq[col] = best
+            tied[col] = routed & split_ties & (second == best)
+            r0[col] = i + _offset(d_first, nx) if routed else -1
+            p0[col] = p_first if routed else 0.0
+            r1[col] = i + _offset(d_second, nx) if two else -1
+            p1[col] = 1.0 - p_first if two else 0.0
+            sb[col] = np.sqrt(best) / dx if routed else 0.0
+            ab[col] = r if routed else 0.0
+            fb[col] = k if routed else -1
+            mb[col] = ((1 << d_first) | ((1 << d_second) if two else 0)) if routed else 0
             pits += 0 if routed else 1
             need = max(need, 0 if not routed else (1 if is_edge else 2))
-            ties += 1 if (routed and split_ties and bt[col] > 1) else 0
-        # pass 3: tied nodes share their flow equally between the tied candidates
+            ties += 1 if tied[col] else 0
+        rv = receivers[2 * (base + 1) : 2 * (base + nx - 1)]
+        pv = proportions[2 * (base + 1) : 2 * (base + nx - 1)]
+        for col in range(m):
+            rv[2 * col] = r0[col]
+            rv[2 * col + 1] = r1[col]
+        for col in range(m):
+            pv[2 * col] = p0[col]
+            pv[2 * col + 1] = p1[col]
+        slope[base + 1 : base + nx - 1] = sb
+        angle[base + 1 : base + nx - 1] = ab
+        facet[base + 1 : base + nx - 1] = fb
+        mask[base + 1 : base + nx - 1] = mb
+        # tied nodes share their flow equally between the tied candidates
         if ties:
             weight = np.empty(8, dtype=np.float64)
-            for col in range(1, nx - 1):
-                if bq[col] <= 0.0 or bt[col] <= 1:
+            for col in range(m):
+                if not tied[col]:
                     continue
-                i = base + col
-                e0 = z[i]
-                for d in range(8):
-                    weight[d] = 0.0
-                share = 1.0 / bt[col]
-                for d in range(8):
-                    if _edge_sq(e0 - z[i + off[d]], 1.0 if (d & 1) == 0 else 0.5) == bq[col]:
-                        weight[d] += share
-                for k in range(8):
-                    e1 = z[i + off_c[k]]
-                    e2 = z[i + off_g[k]]
-                    if _inside_sq(e0, e1, e2) == bq[col]:
-                        frac = _atan_unit((e1 - e2) / (e0 - e1)) / QUARTER_PI
-                        weight[(k + 1) & 6] += share * (1.0 - frac)
-                        weight[k | 1] += share * frac
+                i = base + col + 1
+                _tie_weights(z, i, bq[col], off, off_c, off_g, weight)
                 count = 0
+                bits = 0
                 for d in range(8):
                     if weight[d] > 0.0:
-                        if count < width:
-                            receivers[i, count] = i + off[d]
-                            proportions[i, count] = weight[d]
+                        if count < 2:
+                            receivers[2 * i + count] = i + off[d]
+                            proportions[2 * i + count] = weight[d]
                         count += 1
-                for w in range(count, width):
-                    receivers[i, w] = -1
-                    proportions[i, w] = 0.0
+                        bits |= 1 << d
+                for c in range(count, 2):
+                    receivers[2 * i + c] = -1
+                    proportions[2 * i + c] = 0.0
+                mask[i] = bits
                 need = max(need, count)
         pits_row[row] = pits
         need_row[row] = need
     return pits_row.sum(), need_row.max()
 
 
+@njit(cache=True, error_model="numpy")
+def dinf_ties(z, ny, nx, mask, receivers, proportions):
+    """All receivers of the tied nodes, into (N, w) arrays already holding the two-receiver
+    result of :func:`dinf_facets` (w = its ``need``). Only symmetric surfaces get here."""
+    off, off_c, off_g = _offsets(nx)
+    width = receivers.shape[1]
+    weight = np.empty(8, dtype=np.float64)
+    for row in range(1, ny - 1):
+        for col in range(1, nx - 1):
+            i = row * nx + col
+            if MASK_COUNT[mask[i]] <= 2:
+                continue
+            e0 = z[i]
+            best = -1.0
+            for d in range(8):
+                best = max(best, _edge_sq(e0 - z[i + off[d]], 1.0 if (d & 1) == 0 else 0.5))
+            for k in range(8):
+                e1 = z[i + off_c[k]]
+                best = max(best, _inside_sq(e0 - e1, e1 - z[i + off_g[k]]))
+            _tie_weights(z, i, best, off, off_c, off_g, weight)
+            c = 0
+            for d in range(8):
+                if weight[d] > 0.0:
+                    receivers[i, c] = i + off[d]
+                    proportions[i, c] = weight[d]
+                    c += 1
+            for t in range(c, width):
+                receivers[i, t] = -1
+                proportions[i, t] = 0.0
+
+
 @njit(cache=True)
-def topological_order(receivers):
+def indegree(mask, ny, nx, indeg):
+    """Number of donors of every node, from the receiver masks (into int8 ``indeg``).
+
+    The neighbour of j in direction d sends to j iff its mask has bit (d + 4) % 8; interior
+    rows are a vectorized stencil, the edge nodes a scalar loop with bounds checks.
+    """
+    for row in range(1, ny - 1):
+        s = mask[(row - 1) * nx : row * nx]
+        c = mask[row * nx : (row + 1) * nx]
+        u = mask[(row + 1) * nx : (row + 2) * nx]
+        o = indeg[row * nx + 1 : (row + 1) * nx - 1]
+        for col in range(nx - 2):
+            o[col] = (
+                ((c[col + 2] >> 4) & 1) + ((u[col + 2] >> 5) & 1) + ((u[col + 1] >> 6) & 1)
+                + ((u[col] >> 7) & 1) + (c[col] & 1) + ((s[col] >> 1) & 1)
+                + ((s[col + 1] >> 2) & 1) + ((s[col + 2] >> 3) & 1)
+            )  # fmt: skip
+    for row in range(ny):
+        step = 1 if (row == 0 or row == ny - 1) else nx - 1
+        for col in range(0, nx, step):
+            count = 0
+            for d in range(8):
+                r = row + DIR_DROW[d]
+                q = col + DIR_DCOL[d]
+                if 0 <= r < ny and 0 <= q < nx:
+                    count += (mask[r * nx + q] >> ((d + 4) & 7)) & 1
+            indeg[row * nx + col] = count
+
+
+@njit(cache=True)
+def topological_order(mask, ny, nx, order):
     """Order of nodes with every donor before its receivers (Kahn's algorithm, O(N)).
 
-    Returns the order, or an array shorter than N if the receiver graph has a cycle.
+    ``order`` (int64[N + 1], one slot of scratch) receives the order; returns its length,
+    less than N if the receiver graph has a cycle. The queue of Kahn's algorithm is ``order``
+    itself; pushes are branch-free (written always, counted only if ready).
     """
-    n, width = receivers.shape
-    indeg = np.zeros(n, dtype=np.int64)
-    for i in range(n):
-        for k in range(width):
-            j = receivers[i, k]
-            if j < 0:
-                break
-            indeg[j] += 1
-    order = np.empty(n, dtype=np.int64)
+    n = ny * nx
+    indeg = np.empty(n, dtype=np.int8)
+    indegree(mask, ny, nx, indeg)
+    off, _, _ = _offsets(nx)
     tail = 0
     for i in range(n):
-        if indeg[i] == 0:
-            order[tail] = i
-            tail += 1
+        order[tail] = i
+        tail += indeg[i] == 0
     head = 0
     while head < tail:
         i = order[head]
         head += 1
-        for k in range(width):
-            j = receivers[i, k]
-            if j < 0:
-                break
-            indeg[j] -= 1
-            if indeg[j] == 0:
+        bits = mask[i]
+        if MASK_COUNT[bits] <= 2:
+            for d in (MASK_FIRST[bits], MASK_SECOND[bits]):
+                j = i + off[d]  # d = 8: no receiver, j = i, left unchanged
+                valid = d < 8
+                left = indeg[j] - valid
+                indeg[j] = left
                 order[tail] = j
-                tail += 1
-    return order[:tail]
+                tail += valid & (left == 0)
+        else:
+            for d in range(8):
+                if (bits >> d) & 1:
+                    j = i + off[d]
+                    indeg[j] -= 1
+                    if indeg[j] == 0:
+                        order[tail] = j
+                        tail += 1
+    return tail
+
+
+@njit(cache=True)
+def accumulate_mask(order, mask, nx, proportions, source, out):
+    """``A_i = source_i + sum_j P_ji A_j`` in ``order``, receivers from ``mask``.
+
+    ``out`` has N + 1 entries: the last is a sink for absent receivers, so that nodes with
+    fewer than two receivers need no branch.
+    """
+    n = source.size
+    out[:n] = source
+    out[n] = 0.0
+    off, _, _ = _offsets(nx)
+    for i in order:
+        ai = out[i]
+        bits = mask[i]
+        if MASK_COUNT[bits] <= 2:
+            d = MASK_FIRST[bits]
+            out[i + off[d] if d < 8 else n] += proportions[i, 0] * ai
+            d = MASK_SECOND[bits]
+            out[i + off[d] if d < 8 else n] += proportions[i, 1] * ai
+        else:
+            c = 0
+            for d in range(8):
+                if (bits >> d) & 1:
+                    out[i + off[d]] += proportions[i, c] * ai
+                    c += 1
 
 
 @njit(cache=True)

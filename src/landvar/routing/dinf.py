@@ -59,8 +59,8 @@ class FlowRouting:
     grid : RasterGrid
         The grid routed on.
     receivers : int64 array, shape (N, w)
-        Flat indices of each node's receivers, ``-1`` where there is none (``w = 2`` unless
-        exact facet ties need more).
+        Flat indices of each node's receivers in increasing direction ``d`` (see ``mask``),
+        ``-1`` where there is none (``w = 2`` unless exact facet ties need more).
     proportions : float64 array, shape (N, w)
         Fraction of the node's flow sent to each receiver; rows sum to 1 for routed nodes.
     slope : float64 array, shape (N,)
@@ -71,6 +71,10 @@ class FlowRouting:
         Index 0..7 of the steepest facet, ``-1`` on outlets.
     order : int64 array, shape (N,)
         Topological order: every donor comes before all its receivers.
+    mask : uint8 array, shape (N,)
+        Receiver directions: bit ``d`` is set if the node sends flow to its neighbour in
+        direction ``d`` (0 E, 1 NE, 2 N, 3 NW, 4 W, 5 SW, 6 S, 7 SE). Receivers are listed in
+        increasing ``d``, so the ``c``-th set bit is the direction of ``receivers[:, c]``.
     surface : float64 array, shape (ny, nx)
         Surface actually routed on (the input, or its pit-filled copy) [m].
     n_pits : int
@@ -86,6 +90,7 @@ class FlowRouting:
     angle: NDArray[np.float64]
     facet: NDArray[np.int8]
     order: NDArray[np.int64]
+    mask: NDArray[np.uint8]
     surface: NDArray[np.float64]
     n_pits: int
     n_raised: int
@@ -114,28 +119,39 @@ def _as_elevation(elevation: ArrayLike) -> NDArray[np.float64]:
     return arr
 
 
-def _facets(z: NDArray[np.float64], grid: RasterGrid, width: int, split_ties: bool = True):
+def _facets(z: NDArray[np.float64], grid: RasterGrid, split_ties: bool = True):
     n = grid.size
     # Uninitialised on purpose: the kernel writes every entry (one pass over memory, not two).
-    receivers = np.empty((n, width), dtype=np.int64)
-    proportions = np.empty((n, width))
+    # Allocated here rather than in the kernel: numpy puts large arrays on huge pages, which
+    # the graph kernels' scattered accesses need (TLB misses otherwise).
+    receivers = np.empty((n, 2), dtype=np.int64)
+    proportions = np.empty((n, 2))
     slope = np.empty(n)
     angle = np.empty(n)
     facet = np.empty(n, dtype=np.int8)
+    mask = np.empty(n, dtype=np.uint8)
+    flat = z.ravel()
     pits, need = _kernels.dinf_facets(
-        z.ravel(),
+        flat,
         grid.ny,
         grid.nx,
         grid.dx,
         split_ties,
-        width,
-        receivers,
-        proportions,
+        receivers.reshape(-1),
+        proportions.reshape(-1),
         slope,
         angle,
         facet,
+        mask,
     )
-    return receivers, proportions, slope, angle, facet, int(pits), int(need)
+    if need > 2:  # exact ties with more than two receivers (symmetric surfaces only)
+        wide = np.full((n, int(need)), -1, dtype=np.int64)
+        wide_p = np.zeros((n, int(need)))
+        wide[:, :2] = receivers
+        wide_p[:, :2] = proportions
+        _kernels.dinf_ties(flat, grid.ny, grid.nx, mask, wide, wide_p)
+        receivers, proportions = wide, wide_p
+    return receivers, proportions, slope, angle, facet, mask, int(pits)
 
 
 def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
@@ -162,20 +178,19 @@ def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
     z = _as_elevation(elevation)
     if z.shape != grid.shape:
         raise ValueError(f"elevation has shape {z.shape}, grid has shape {grid.shape}")
-    receivers, proportions, slope, angle, facet, n_pits, need = _facets(z, grid, 2)
+    receivers, proportions, slope, angle, facet, mask, n_pits = _facets(z, grid)
     surface, n_raised = z, 0
     if n_pits:
         filled, n_raised = _kernels.priority_flood_epsilon(z.ravel(), grid.ny, grid.nx)
         surface = filled.reshape(grid.shape)
         # Filled flats are full of exact ties that mean nothing physically: take the first
         # steepest facet there (the fill's own tie-breaking is not symmetric anyway).
-        receivers, proportions, slope, angle, facet, left, need = _facets(surface, grid, 2, False)
+        receivers, proportions, slope, angle, facet, mask, left = _facets(surface, grid, False)
         if left:  # cannot happen: every filled node has a strictly lower 8-neighbour
             raise RuntimeError(f"{left} pits remain after Priority-Flood; please report this")
-    if need > 2:
-        receivers, proportions, slope, angle, facet, _, _ = _facets(surface, grid, need)
-    order = _kernels.topological_order(receivers)
-    if order.size != grid.size:  # cannot happen: receivers are strictly lower
+    order = np.empty(grid.size + 1, dtype=np.int64)  # one slot of scratch for the kernel
+    if _kernels.topological_order(mask, grid.ny, grid.nx, order) != grid.size:
+        # cannot happen: receivers are strictly lower
         raise RuntimeError("the receiver graph has a cycle; please report this")
     return FlowRouting(
         grid=grid,
@@ -184,7 +199,8 @@ def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
         slope=slope,
         angle=angle,
         facet=facet,
-        order=order,
+        order=order[: grid.size],
+        mask=mask,
         surface=surface,
         n_pits=n_pits,
         n_raised=int(n_raised),
@@ -214,8 +230,12 @@ def accumulate(routing: FlowRouting, source: ArrayLike) -> NDArray[np.float64]:
     if src.ndim == 2 and src.shape != routing.grid.shape:
         raise ValueError(f"source has shape {src.shape}, grid has shape {routing.grid.shape}")
     flat = np.ascontiguousarray(src, dtype=np.float64).ravel()
-    out = _kernels.accumulate_kernel(routing.order, routing.receivers, routing.proportions, flat)
-    return out.reshape(src.shape)
+    # N + 1 entries, the last a sink for absent receivers; allocated by numpy (huge pages)
+    out = np.empty(flat.size + 1)
+    _kernels.accumulate_mask(
+        routing.order, routing.mask, routing.grid.nx, routing.proportions, flat, out
+    )
+    return out[: flat.size].reshape(src.shape)
 
 
 def upstream_fraction(routing: FlowRouting, target: ArrayLike) -> NDArray[np.float64]:
