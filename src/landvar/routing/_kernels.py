@@ -34,7 +34,10 @@ arithmetic.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, prange
+from llvmlite import ir
+from numba import njit, prange, types, uint64
+from numba.core import cgutils
+from numba.extending import intrinsic
 
 QUARTER_PI = np.pi / 4.0
 
@@ -91,6 +94,36 @@ def _atan_unit(x: float) -> float:
     for k in range(ATAN_COEF.size - 2, -1, -1):
         p = p * z + ATAN_COEF[k]
     return t * p + (QUARTER_PI if big else 0.0)
+
+
+@intrinsic
+def _prefetch(typingctx, array, index):
+    """Hint the CPU to fetch ``array[index]`` into cache (LLVM ``llvm.prefetch``; no effect on
+    results, never faults). The graph kernels know the nodes they will visit a few dozen
+    steps ahead from ``order``; prefetching them overlaps the cache misses that otherwise
+    stall the traversal."""
+    sig = types.void(array, index)
+
+    def codegen(context, builder, signature, args):
+        arraytype = signature.args[0]
+        arr = context.make_array(arraytype)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(
+            context, builder, arraytype, arr, [args[1]], wraparound=False
+        )
+        i8p = ir.IntType(8).as_pointer()
+        i32 = ir.IntType(32)
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]), "llvm.prefetch.p0"
+        )
+        # read, locality 3 (keep in all cache levels), data cache
+        builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(3), i32(1)])
+        return context.get_dummy_value()
+
+    return sig, codegen
+
+
+# how many nodes ahead of the current one the graph kernels prefetch (measured: 16-64 alike)
+PREFETCH_AHEAD = 32
 
 
 @njit(cache=True, inline="always")
@@ -426,29 +459,40 @@ def topological_order(mask, ny, nx, order):
 
     ``order`` (int64[N + 1], one slot of scratch) receives the order; returns its length,
     less than N if the receiver graph has a cycle. The queue of Kahn's algorithm is ``order``
-    itself; pushes are branch-free (written always, counted only if ready).
+    itself; pushes are branch-free (written always, counted only if ready). Indices are
+    unsigned (``uint64``; ``i + off`` wraps around to ``i - |off|``) because numba adds
+    negative-index wraparound code to every signed index, a third of this loop's work.
     """
     n = ny * nx
     indeg = np.empty(n, dtype=np.int8)
     indegree(mask, ny, nx, indeg)
-    off, _, _ = _offsets(nx)
-    tail = 0
+    off = _offsets(nx)[0].astype(np.uint64)
+    one = uint64(1)
+    tail = uint64(0)
     for i in range(n):
         order[tail] = i
-        tail += indeg[i] == 0
-    head = 0
+        tail += uint64(indeg[i] == 0)
+    head = uint64(0)
     while head < tail:
-        i = order[head]
-        head += 1
+        i = uint64(order[head])
+        head += one
         bits = mask[i]
         if MASK_COUNT[bits] <= 2:
-            for d in (MASK_FIRST[bits], MASK_SECOND[bits]):
-                j = i + off[d]  # d = 8: no receiver, j = i, left unchanged
-                valid = d < 8
-                left = indeg[j] - valid
-                indeg[j] = left
-                order[tail] = j
-                tail += valid & (left == 0)
+            # d = 8: no receiver; off[8] = 0, so j = i, whose count is left unchanged
+            d = MASK_FIRST[bits]
+            j = i + off[d]
+            valid = d < 8
+            left = indeg[j] - valid
+            indeg[j] = left
+            order[tail] = j
+            tail += uint64(valid & (left == 0))
+            d = MASK_SECOND[bits]
+            j = i + off[d]
+            valid = d < 8
+            left = indeg[j] - valid
+            indeg[j] = left
+            order[tail] = j
+            tail += uint64(valid & (left == 0))
         else:
             for d in range(8):
                 if (bits >> d) & 1:
@@ -456,7 +500,7 @@ def topological_order(mask, ny, nx, order):
                     indeg[j] -= 1
                     if indeg[j] == 0:
                         order[tail] = j
-                        tail += 1
+                        tail += one
     return tail
 
 
@@ -464,27 +508,36 @@ def topological_order(mask, ny, nx, order):
 def accumulate_mask(order, mask, nx, proportions, source, out):
     """``A_i = source_i + sum_j P_ji A_j`` in ``order``, receivers from ``mask``.
 
-    ``out`` has N + 1 entries: the last is a sink for absent receivers, so that nodes with
-    fewer than two receivers need no branch.
+    ``proportions`` is the flat view of the (N, w) array. ``out`` has N + 1 entries: the last
+    is a sink for absent receivers, so that nodes with fewer than two receivers need no
+    branch. Unsigned indices as in :func:`topological_order`.
     """
     n = source.size
     out[:n] = source
     out[n] = 0.0
-    off, _, _ = _offsets(nx)
-    for i in order:
+    off = _offsets(nx)[0].astype(np.uint64)
+    sink = uint64(n)
+    width = uint64(proportions.size // n)
+    last = order.size - 1
+    for t in range(order.size):
+        ahead = uint64(order[min(t + PREFETCH_AHEAD, last)])
+        _prefetch(out, ahead)
+        _prefetch(proportions, width * ahead)
+        _prefetch(mask, ahead)
+        i = uint64(order[t])
         ai = out[i]
         bits = mask[i]
+        row = width * i
         if MASK_COUNT[bits] <= 2:
             d = MASK_FIRST[bits]
-            out[i + off[d] if d < 8 else n] += proportions[i, 0] * ai
+            out[i + off[d] if d < 8 else sink] += proportions[row] * ai
             d = MASK_SECOND[bits]
-            out[i + off[d] if d < 8 else n] += proportions[i, 1] * ai
+            out[i + off[d] if d < 8 else sink] += proportions[row + uint64(1)] * ai
         else:
-            c = 0
             for d in range(8):
                 if (bits >> d) & 1:
-                    out[i + off[d]] += proportions[i, c] * ai
-                    c += 1
+                    out[i + off[d]] += proportions[row] * ai
+                    row += uint64(1)
 
 
 @njit(cache=True)

@@ -233,7 +233,7 @@ def accumulate(routing: FlowRouting, source: ArrayLike) -> NDArray[np.float64]:
     # N + 1 entries, the last a sink for absent receivers; allocated by numpy (huge pages)
     out = np.empty(flat.size + 1)
     _kernels.accumulate_mask(
-        routing.order, routing.mask, routing.grid.nx, routing.proportions, flat, out
+        routing.order, routing.mask, routing.grid.nx, routing.proportions.reshape(-1), flat, out
     )
     return out[: flat.size].reshape(src.shape)
 
