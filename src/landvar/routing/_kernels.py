@@ -257,23 +257,32 @@ def dinf_facets(z, ny, nx, dx, split_ties, receivers, proportions, slope, angle,
 
     Returns
     -------
-    (int, int)
-        Number of interior nodes without any descending facet (pits and flats), and the largest
+    (int, int, int)
+        Number of interior nodes without any descending facet (pits and flats), the largest
         number of receivers any node needs (if larger than 2, call :func:`dinf_ties` on wider
-        arrays).
+        arrays), and the number of non-finite elevations (if any, the outputs are garbage).
     """
     off, off_c, off_g = _offsets(nx)
     pits_row = np.zeros(ny, dtype=np.int64)
     need_row = np.zeros(ny, dtype=np.int64)
+    bad_row = np.zeros(ny, dtype=np.int64)
     m = nx - 2  # interior nodes per row
     for row in prange(ny):
         base = row * nx
+        # x - x == 0 is false exactly for NaN and +-inf: the input check rides along here,
+        # where every elevation is read anyway, instead of a separate pass over memory
         if row == 0 or row == ny - 1:
+            bad = 0
             for col in range(nx):
                 _clear(base + col, receivers, proportions, slope, angle, facet, mask)
+                bad += 0 if z[base + col] - z[base + col] == 0.0 else 1
+            bad_row[row] = bad
             continue
         _clear(base, receivers, proportions, slope, angle, facet, mask)
         _clear(base + nx - 1, receivers, proportions, slope, angle, facet, mask)
+        bad = (0 if z[base] - z[base] == 0.0 else 1) + (
+            0 if z[base + nx - 1] - z[base + nx - 1] == 0.0 else 1
+        )
         # rows below, at and above; node col + 1 of this row sees its neighbours at col,
         # col + 1 and col + 2 of these views
         zs = z[base - nx : base]
@@ -303,6 +312,7 @@ def dinf_facets(z, ny, nx, dx, split_ties, receivers, proportions, slope, angle,
             zsw = zs[col]
             zss = zs[col + 1]
             zse = zs[col + 2]
+            bad += 0 if e0 - e0 == 0.0 else 1
             # candidates 0..7: edges in direction d (E NE N NW W SW S SE)
             best, second, kb = _edge_sq(e0 - ze, 1.0), -2.0, 0
             best, second, kb = _take_edge(_edge_sq(e0 - zne, 0.5), 1, best, second, kb)
@@ -389,7 +399,8 @@ def dinf_facets(z, ny, nx, dx, split_ties, receivers, proportions, slope, angle,
                 need = max(need, count)
         pits_row[row] = pits
         need_row[row] = need
-    return pits_row.sum(), need_row.max()
+        bad_row[row] = bad
+    return pits_row.sum(), need_row.max(), bad_row.sum()
 
 
 @njit(cache=True, error_model="numpy")

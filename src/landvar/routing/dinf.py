@@ -105,7 +105,10 @@ class FlowRouting:
         return np.mod(out, 2 * np.pi)
 
 
-def _as_elevation(elevation: ArrayLike) -> NDArray[np.float64]:
+NOT_FINITE = "elevation contains NaN or infinite values"
+
+
+def _as_elevation(elevation: ArrayLike, check_finite: bool = True) -> NDArray[np.float64]:
     arr = np.asarray(elevation)
     if arr.dtype.kind not in "iuf":
         raise ValueError(f"elevation must be a real numeric array, got dtype {arr.dtype}")
@@ -114,8 +117,9 @@ def _as_elevation(elevation: ArrayLike) -> NDArray[np.float64]:
     if min(arr.shape) < 3:
         raise ValueError(f"elevation must be at least 3 x 3 nodes, got shape {arr.shape}")
     arr = np.ascontiguousarray(arr, dtype=np.float64)
-    if not np.isfinite(arr).all():
-        raise ValueError("elevation contains NaN or infinite values")
+    # route_dinf leaves this check to the facet kernel, which reads every value anyway
+    if check_finite and not np.isfinite(arr).all():
+        raise ValueError(NOT_FINITE)
     return arr
 
 
@@ -131,7 +135,7 @@ def _facets(z: NDArray[np.float64], grid: RasterGrid, split_ties: bool = True):
     facet = np.empty(n, dtype=np.int8)
     mask = np.empty(n, dtype=np.uint8)
     flat = z.ravel()
-    pits, need = _kernels.dinf_facets(
+    pits, need, bad = _kernels.dinf_facets(
         flat,
         grid.ny,
         grid.nx,
@@ -144,6 +148,8 @@ def _facets(z: NDArray[np.float64], grid: RasterGrid, split_ties: bool = True):
         facet,
         mask,
     )
+    if bad:
+        raise ValueError(NOT_FINITE)
     if need > 2:  # exact ties with more than two receivers (symmetric surfaces only)
         wide = np.full((n, int(need)), -1, dtype=np.int64)
         wide_p = np.zeros((n, int(need)))
@@ -175,7 +181,7 @@ def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
     """
     if not isinstance(grid, RasterGrid):
         raise ValueError(f"grid must be a landvar.grid.RasterGrid, got {type(grid).__name__}")
-    z = _as_elevation(elevation)
+    z = _as_elevation(elevation, check_finite=False)  # checked by the facet pass
     if z.shape != grid.shape:
         raise ValueError(f"elevation has shape {z.shape}, grid has shape {grid.shape}")
     receivers, proportions, slope, angle, facet, mask, n_pits = _facets(z, grid)
@@ -268,7 +274,7 @@ def upstream_fraction(routing: FlowRouting, target: ArrayLike) -> NDArray[np.flo
 def _grid_for(elevation: ArrayLike, dx: float) -> tuple[NDArray[np.float64], RasterGrid]:
     if isinstance(dx, bool) or not isinstance(dx, numbers.Real):
         raise ValueError(f"dx must be a positive number of metres, got {dx!r}")
-    z = _as_elevation(elevation)
+    z = _as_elevation(elevation, check_finite=False)  # route_dinf checks it
     return z, RasterGrid.like(z, dx)
 
 
