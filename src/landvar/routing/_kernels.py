@@ -223,51 +223,21 @@ def _clear(i, receivers, proportions, slope, angle, facet, mask):
 
 # error_model="numpy": float division without Python's zero check, so the passes stay
 # branch-free (every division here is guarded or harmless)
-@njit(cache=True, parallel=True, error_model="numpy")
-def dinf_facets(z, ny, nx, dx, split_ties, receivers, proportions, slope, angle, facet, mask):
-    """Steepest D-infinity facet of every node, written into the output arrays.
+@njit(cache=True, error_model="numpy")
+def _facet_rows(
+    z, ny, nx, dx, split_ties, receivers, proportions, slope, angle, facet, mask, first, last
+):
+    """Rows ``first`` to ``last - 1`` of :func:`dinf_facets`; returns its three counts for them.
 
-    A facet's (clipped) slope is either the slope of its interior gradient, when
-    ``0 < r < pi/4``, or the slope along one of its two edges (``r`` clipped to 0 or pi/4, or
-    on the boundary). So the steepest facet slope is the largest of 16 candidates: the 8 edges
-    (each shared by two facets, counted once) and the 8 strict facet interiors. Counting each
-    edge once means that two facets clipped onto the same edge are not a tie; real ties
-    (symmetric surfaces) split the flow equally between the tied candidates when
-    ``split_ties``, so the result commutes with the symmetries of the square; without, the
-    first candidate wins (at most two receivers). Edge nodes and nodes without a descending
-    facet get no receivers, slope 0, angle 0, facet -1 and mask 0.
-
-    Each row is one branch-free, vectorized pass (a streaming tournament over the 16
-    candidates, then the receivers of the winner) into row buffers that are copied out, then
-    a scalar pass over its (rare) tied nodes.
-
-    Parameters
-    ----------
-    z : float64[ny*nx]
-        Elevation [m] (flat).
-    receivers, proportions : int64[2N], float64[2N]
-        Flat views of (N, 2) arrays: receiver indices (-1 padding) and flow fractions (outputs).
-        A tied node with more than two receivers gets its first two here (see :func:`dinf_ties`).
-    slope, angle : float64[N]
-        Steepest facet slope [1] and its facet angle r [rad] (outputs).
-    facet : int8[N]
-        Index of a steepest facet (outputs; for an edge, the lower-numbered facet holding it).
-    mask : uint8[N]
-        Bit d set for every receiver in direction d (outputs; all of them, even beyond two).
-
-    Returns
-    -------
-    (int, int, int)
-        Number of interior nodes without any descending facet (pits and flats), the largest
-        number of receivers any node needs (if larger than 2, call :func:`dinf_ties` on wider
-        arrays), and the number of non-finite elevations (if any, the outputs are garbage).
+    A separate (serial) function: inlined into the parallel loop, this large vectorized body
+    made numba's parfor compilation four times slower (~50 s).
     """
     off, off_c, off_g = _offsets(nx)
-    pits_row = np.zeros(ny, dtype=np.int64)
-    need_row = np.zeros(ny, dtype=np.int64)
-    bad_row = np.zeros(ny, dtype=np.int64)
+    pits_all = 0
+    need_all = 0
+    bad_all = 0
     m = nx - 2  # interior nodes per row
-    for row in prange(ny):
+    for row in range(first, last):
         base = row * nx
         # x - x == 0 is false exactly for NaN and +-inf: the input check rides along here,
         # where every elevation is read anyway, instead of a separate pass over memory
@@ -276,7 +246,7 @@ def dinf_facets(z, ny, nx, dx, split_ties, receivers, proportions, slope, angle,
             for col in range(nx):
                 _clear(base + col, receivers, proportions, slope, angle, facet, mask)
                 bad += 0 if z[base + col] - z[base + col] == 0.0 else 1
-            bad_row[row] = bad
+            bad_all += bad
             continue
         _clear(base, receivers, proportions, slope, angle, facet, mask)
         _clear(base + nx - 1, receivers, proportions, slope, angle, facet, mask)
@@ -397,10 +367,61 @@ def dinf_facets(z, ny, nx, dx, split_ties, receivers, proportions, slope, angle,
                     proportions[2 * i + c] = 0.0
                 mask[i] = bits
                 need = max(need, count)
-        pits_row[row] = pits
-        need_row[row] = need
-        bad_row[row] = bad
-    return pits_row.sum(), need_row.max(), bad_row.sum()
+        pits_all += pits
+        need_all = max(need_all, need)
+        bad_all += bad
+    return pits_all, need_all, bad_all
+
+
+@njit(cache=True, parallel=True)
+def dinf_facets(z, ny, nx, dx, split_ties, receivers, proportions, slope, angle, facet, mask):
+    """Steepest D-infinity facet of every node, written into the output arrays.
+
+    A facet's (clipped) slope is either the slope of its interior gradient, when
+    ``0 < r < pi/4``, or the slope along one of its two edges (``r`` clipped to 0 or pi/4, or
+    on the boundary). So the steepest facet slope is the largest of 16 candidates: the 8 edges
+    (each shared by two facets, counted once) and the 8 strict facet interiors. Counting each
+    edge once means that two facets clipped onto the same edge are not a tie; real ties
+    (symmetric surfaces) split the flow equally between the tied candidates when
+    ``split_ties``, so the result commutes with the symmetries of the square; without, the
+    first candidate wins (at most two receivers). Edge nodes and nodes without a descending
+    facet get no receivers, slope 0, angle 0, facet -1 and mask 0.
+
+    Each row is one branch-free, vectorized pass (a streaming tournament over the 16
+    candidates, then the receivers of the winner) into row buffers that are copied out, then
+    a scalar pass over its (rare) tied nodes.
+
+    Parameters
+    ----------
+    z : float64[ny*nx]
+        Elevation [m] (flat).
+    receivers, proportions : int64[2N], float64[2N]
+        Flat views of (N, 2) arrays: receiver indices (-1 padding) and flow fractions (outputs).
+        A tied node with more than two receivers gets its first two here (see :func:`dinf_ties`).
+    slope, angle : float64[N]
+        Steepest facet slope [1] and its facet angle r [rad] (outputs).
+    facet : int8[N]
+        Index of a steepest facet (outputs; for an edge, the lower-numbered facet holding it).
+    mask : uint8[N]
+        Bit d set for every receiver in direction d (outputs; all of them, even beyond two).
+
+    Returns
+    -------
+    (int, int, int)
+        Number of interior nodes without any descending facet (pits and flats), the largest
+        number of receivers any node needs (if larger than 2, call :func:`dinf_ties` on wider
+        arrays), and the number of non-finite elevations (if any, the outputs are garbage).
+    """
+    blocks = min(ny, 64)  # blocks of rows for the threads
+    pits = np.zeros(blocks, dtype=np.int64)
+    need = np.zeros(blocks, dtype=np.int64)
+    bad = np.zeros(blocks, dtype=np.int64)
+    for b in prange(blocks):
+        pits[b], need[b], bad[b] = _facet_rows(
+            z, ny, nx, dx, split_ties, receivers, proportions, slope, angle, facet, mask,
+            b * ny // blocks, (b + 1) * ny // blocks,
+        )  # fmt: skip
+    return pits.sum(), need.max(), bad.sum()
 
 
 @njit(cache=True, error_model="numpy")
