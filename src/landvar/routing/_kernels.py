@@ -161,14 +161,6 @@ def _take_inside(d1, d2, k, best, second, kb, b1, b2):
     )
 
 
-@njit(cache=True, inline="always")
-def _offset(d, nx):
-    # flat offset of direction d, by arithmetic (a table lookup would be a vector gather)
-    drow = ((d >= 1) & (d <= 3)) * 1 - (d >= 5) * 1
-    dcol = ((d <= 1) | (d == 7)) * 1 - ((d >= 3) & (d <= 5)) * 1
-    return drow * nx + dcol
-
-
 @njit(cache=True)
 def _offsets(nx):
     off = np.empty(9, dtype=np.int64)  # direction d -> flat offset; 8 (no receiver) -> 0
@@ -210,9 +202,7 @@ def _tie_weights(z, i, best, off, off_c, off_g, weight):
 
 
 @njit(cache=True, inline="always")
-def _clear(i, receivers, proportions, slope, angle, facet, mask):
-    receivers[2 * i] = -1
-    receivers[2 * i + 1] = -1
+def _clear(i, proportions, slope, angle, facet, mask):
     proportions[2 * i] = 0.0
     proportions[2 * i + 1] = 0.0
     slope[i] = 0.0
@@ -224,9 +214,7 @@ def _clear(i, receivers, proportions, slope, angle, facet, mask):
 # error_model="numpy": float division without Python's zero check, so the passes stay
 # branch-free (every division here is guarded or harmless)
 @njit(cache=True, error_model="numpy")
-def _facet_rows(
-    z, ny, nx, dx, split_ties, receivers, proportions, slope, angle, facet, mask, first, last
-):
+def _facet_rows(z, ny, nx, dx, split_ties, proportions, slope, angle, facet, mask, first, last):
     """Rows ``first`` to ``last - 1`` of :func:`dinf_facets`; returns its three counts for them.
 
     A separate (serial) function: inlined into the parallel loop, this large vectorized body
@@ -244,12 +232,12 @@ def _facet_rows(
         if row == 0 or row == ny - 1:
             bad = 0
             for col in range(nx):
-                _clear(base + col, receivers, proportions, slope, angle, facet, mask)
+                _clear(base + col, proportions, slope, angle, facet, mask)
                 bad += 0 if z[base + col] - z[base + col] == 0.0 else 1
             bad_all += bad
             continue
-        _clear(base, receivers, proportions, slope, angle, facet, mask)
-        _clear(base + nx - 1, receivers, proportions, slope, angle, facet, mask)
+        _clear(base, proportions, slope, angle, facet, mask)
+        _clear(base + nx - 1, proportions, slope, angle, facet, mask)
         bad = (0 if z[base] - z[base] == 0.0 else 1) + (
             0 if z[base + nx - 1] - z[base + nx - 1] == 0.0 else 1
         )
@@ -260,8 +248,6 @@ def _facet_rows(
         zn = z[base + nx : base + 2 * nx]
         bq = np.empty(m, dtype=np.float64)
         tied = np.empty(m, dtype=np.bool_)
-        r0 = np.empty(m, dtype=np.int64)
-        r1 = np.empty(m, dtype=np.int64)
         p0 = np.empty(m, dtype=np.float64)
         p1 = np.empty(m, dtype=np.float64)
         sb = np.empty(m, dtype=np.float64)
@@ -322,9 +308,7 @@ def _facet_rows(
             two = routed & (not is_edge)
             bq[col] = best
             tied[col] = routed & split_ties & (second == best)
-            r0[col] = i + _offset(d_first, nx) if routed else -1
             p0[col] = p_first if routed else 0.0
-            r1[col] = i + _offset(d_second, nx) if two else -1
             p1[col] = 1.0 - p_first if two else 0.0
             sb[col] = np.sqrt(best) / dx if routed else 0.0
             ab[col] = r if routed else 0.0
@@ -333,11 +317,7 @@ def _facet_rows(
             pits += 0 if routed else 1
             need = max(need, 0 if not routed else (1 if is_edge else 2))
             ties += 1 if tied[col] else 0
-        rv = receivers[2 * (base + 1) : 2 * (base + nx - 1)]
         pv = proportions[2 * (base + 1) : 2 * (base + nx - 1)]
-        for col in range(m):
-            rv[2 * col] = r0[col]
-            rv[2 * col + 1] = r1[col]
         for col in range(m):
             pv[2 * col] = p0[col]
             pv[2 * col + 1] = p1[col]
@@ -358,12 +338,10 @@ def _facet_rows(
                 for d in range(8):
                     if weight[d] > 0.0:
                         if count < 2:
-                            receivers[2 * i + count] = i + off[d]
                             proportions[2 * i + count] = weight[d]
                         count += 1
                         bits |= 1 << d
                 for c in range(count, 2):
-                    receivers[2 * i + c] = -1
                     proportions[2 * i + c] = 0.0
                 mask[i] = bits
                 need = max(need, count)
@@ -374,7 +352,7 @@ def _facet_rows(
 
 
 @njit(cache=True, parallel=True)
-def dinf_facets(z, ny, nx, dx, split_ties, receivers, proportions, slope, angle, facet, mask):
+def dinf_facets(z, ny, nx, dx, split_ties, proportions, slope, angle, facet, mask):
     """Steepest D-infinity facet of every node, written into the output arrays.
 
     A facet's (clipped) slope is either the slope of its interior gradient, when
@@ -385,19 +363,21 @@ def dinf_facets(z, ny, nx, dx, split_ties, receivers, proportions, slope, angle,
     (symmetric surfaces) split the flow equally between the tied candidates when
     ``split_ties``, so the result commutes with the symmetries of the square; without, the
     first candidate wins (at most two receivers). Edge nodes and nodes without a descending
-    facet get no receivers, slope 0, angle 0, facet -1 and mask 0.
+    facet get no receivers (mask 0), slope 0, angle 0 and facet -1.
 
     Each row is one branch-free, vectorized pass (a streaming tournament over the 16
     candidates, then the receivers of the winner) into row buffers that are copied out, then
-    a scalar pass over its (rare) tied nodes.
+    a scalar pass over its (rare) tied nodes. The receivers are output as the 1-byte mask
+    only; :func:`receivers_from_mask` expands it into flat indices when they are wanted.
 
     Parameters
     ----------
     z : float64[ny*nx]
         Elevation [m] (flat).
-    receivers, proportions : int64[2N], float64[2N]
-        Flat views of (N, 2) arrays: receiver indices (-1 padding) and flow fractions (outputs).
-        A tied node with more than two receivers gets its first two here (see :func:`dinf_ties`).
+    proportions : float64[2N]
+        Flat view of an (N, 2) array: flow fractions to the receivers in increasing direction
+        (0 padding; outputs). A tied node with more than two receivers gets its first two here
+        (see :func:`dinf_ties`).
     slope, angle : float64[N]
         Steepest facet slope [1] and its facet angle r [rad] (outputs).
     facet : int8[N]
@@ -418,18 +398,19 @@ def dinf_facets(z, ny, nx, dx, split_ties, receivers, proportions, slope, angle,
     bad = np.zeros(blocks, dtype=np.int64)
     for b in prange(blocks):
         pits[b], need[b], bad[b] = _facet_rows(
-            z, ny, nx, dx, split_ties, receivers, proportions, slope, angle, facet, mask,
+            z, ny, nx, dx, split_ties, proportions, slope, angle, facet, mask,
             b * ny // blocks, (b + 1) * ny // blocks,
         )  # fmt: skip
     return pits.sum(), need.max(), bad.sum()
 
 
 @njit(cache=True, error_model="numpy")
-def dinf_ties(z, ny, nx, mask, receivers, proportions):
-    """All receivers of the tied nodes, into (N, w) arrays already holding the two-receiver
-    result of :func:`dinf_facets` (w = its ``need``). Only symmetric surfaces get here."""
+def dinf_ties(z, ny, nx, mask, proportions):
+    """All flow fractions of the tied nodes, into an (N, w) array already holding the
+    two-receiver result of :func:`dinf_facets` (w = its ``need``). Only symmetric surfaces
+    get here."""
     off, off_c, off_g = _offsets(nx)
-    width = receivers.shape[1]
+    width = proportions.shape[1]
     weight = np.empty(8, dtype=np.float64)
     for row in range(1, ny - 1):
         for col in range(1, nx - 1):
@@ -447,12 +428,36 @@ def dinf_ties(z, ny, nx, mask, receivers, proportions):
             c = 0
             for d in range(8):
                 if weight[d] > 0.0:
-                    receivers[i, c] = i + off[d]
                     proportions[i, c] = weight[d]
                     c += 1
             for t in range(c, width):
-                receivers[i, t] = -1
                 proportions[i, t] = 0.0
+
+
+@njit(cache=True)
+def receivers_from_mask(mask, nx, receivers):
+    """Flat receiver indices from the masks: ``receivers`` (int64[N * w], flat view of (N, w))
+    gets, for every node, ``i + offset(d)`` for each set bit ``d`` in increasing order, then
+    -1 padding."""
+    n = mask.size
+    width = receivers.size // n
+    off = _offsets(nx)[0]
+    for i in range(n):
+        bits = mask[i]
+        c = 0
+        if MASK_COUNT[bits] <= 2:
+            d = MASK_FIRST[bits]
+            receivers[width * i] = i + off[d] if d < 8 else -1
+            d = MASK_SECOND[bits]
+            receivers[width * i + 1] = i + off[d] if d < 8 else -1
+            c = 2
+        else:
+            for d in range(8):
+                if (bits >> d) & 1:
+                    receivers[width * i + c] = i + off[d]
+                    c += 1
+        for t in range(c, width):
+            receivers[width * i + t] = -1
 
 
 @njit(cache=True)

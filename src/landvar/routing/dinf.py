@@ -60,7 +60,8 @@ class FlowRouting:
         The grid routed on.
     receivers : int64 array, shape (N, w)
         Flat indices of each node's receivers in increasing direction ``d`` (see ``mask``),
-        ``-1`` where there is none (``w = 2`` unless exact facet ties need more).
+        ``-1`` where there is none (``w = 2`` unless exact facet ties need more). Expanded
+        from ``mask`` on first access (a property; the routing kernels only need the mask).
     proportions : float64 array, shape (N, w)
         Fraction of the node's flow sent to each receiver; rows sum to 1 for routed nodes.
     slope : float64 array, shape (N,)
@@ -84,7 +85,6 @@ class FlowRouting:
     """
 
     grid: RasterGrid
-    receivers: NDArray[np.int64]
     proportions: NDArray[np.float64]
     slope: NDArray[np.float64]
     angle: NDArray[np.float64]
@@ -94,6 +94,13 @@ class FlowRouting:
     surface: NDArray[np.float64]
     n_pits: int
     n_raised: int
+
+    @cached_property
+    def receivers(self) -> NDArray[np.int64]:
+        """Flat receiver indices, shape (N, w), -1 padding (see the class docstring)."""
+        out = np.empty(self.proportions.shape, dtype=np.int64)
+        _kernels.receivers_from_mask(self.mask, self.grid.nx, out.reshape(-1))
+        return out
 
     @cached_property
     def direction(self) -> NDArray[np.float64]:
@@ -128,7 +135,6 @@ def _facets(z: NDArray[np.float64], grid: RasterGrid, split_ties: bool = True):
     # Uninitialised on purpose: the kernel writes every entry (one pass over memory, not two).
     # Allocated here rather than in the kernel: numpy puts large arrays on huge pages, which
     # the graph kernels' scattered accesses need (TLB misses otherwise).
-    receivers = np.empty((n, 2), dtype=np.int64)
     proportions = np.empty((n, 2))
     slope = np.empty(n)
     angle = np.empty(n)
@@ -141,7 +147,6 @@ def _facets(z: NDArray[np.float64], grid: RasterGrid, split_ties: bool = True):
         grid.nx,
         grid.dx,
         split_ties,
-        receivers.reshape(-1),
         proportions.reshape(-1),
         slope,
         angle,
@@ -151,13 +156,11 @@ def _facets(z: NDArray[np.float64], grid: RasterGrid, split_ties: bool = True):
     if bad:
         raise ValueError(NOT_FINITE)
     if need > 2:  # exact ties with more than two receivers (symmetric surfaces only)
-        wide = np.full((n, int(need)), -1, dtype=np.int64)
-        wide_p = np.zeros((n, int(need)))
-        wide[:, :2] = receivers
-        wide_p[:, :2] = proportions
-        _kernels.dinf_ties(flat, grid.ny, grid.nx, mask, wide, wide_p)
-        receivers, proportions = wide, wide_p
-    return receivers, proportions, slope, angle, facet, mask, int(pits)
+        wide = np.zeros((n, int(need)))
+        wide[:, :2] = proportions
+        _kernels.dinf_ties(flat, grid.ny, grid.nx, mask, wide)
+        proportions = wide
+    return proportions, slope, angle, facet, mask, int(pits)
 
 
 def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
@@ -184,14 +187,14 @@ def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
     z = _as_elevation(elevation, check_finite=False)  # checked by the facet pass
     if z.shape != grid.shape:
         raise ValueError(f"elevation has shape {z.shape}, grid has shape {grid.shape}")
-    receivers, proportions, slope, angle, facet, mask, n_pits = _facets(z, grid)
+    proportions, slope, angle, facet, mask, n_pits = _facets(z, grid)
     surface, n_raised = z, 0
     if n_pits:
         filled, n_raised = _kernels.priority_flood_epsilon(z.ravel(), grid.ny, grid.nx)
         surface = filled.reshape(grid.shape)
         # Filled flats are full of exact ties that mean nothing physically: take the first
         # steepest facet there (the fill's own tie-breaking is not symmetric anyway).
-        receivers, proportions, slope, angle, facet, mask, left = _facets(surface, grid, False)
+        proportions, slope, angle, facet, mask, left = _facets(surface, grid, False)
         if left:  # cannot happen: every filled node has a strictly lower 8-neighbour
             raise RuntimeError(f"{left} pits remain after Priority-Flood; please report this")
     order = np.empty(grid.size + 1, dtype=np.int64)  # one slot of scratch for the kernel
@@ -200,7 +203,6 @@ def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
         raise RuntimeError("the receiver graph has a cycle; please report this")
     return FlowRouting(
         grid=grid,
-        receivers=receivers,
         proportions=proportions,
         slope=slope,
         angle=angle,
