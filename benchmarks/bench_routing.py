@@ -3,6 +3,12 @@
 Prints, per grid size and thread count, the best wall time of ``route_dinf`` and of
 ``accumulate`` over a few repeats and the combined throughput in Mcells/s. numba compile
 time (first call on a tiny grid, empty cache) is measured once and printed separately.
+The timed calls are the public API, everything a caller of ``contributing_area`` pays for
+(input checks, facet pass with its pit check, topological order, accumulation, the
+allocation of every output). ``FlowRouting.receivers`` is not among them: it is expanded from
+the receiver mask when first read, which accumulate does not need; its cost is printed on a
+separate line. The last lines repeat the single-thread figures (issue 2's bar: >= 20 Mcells/s
+at 2048 x 2048 on this machine).
 
 Usage: python benchmarks/bench_routing.py [--sizes 256 1024 2048 4096] [--repeats 3]
 """
@@ -52,6 +58,8 @@ def main() -> None:
     header = f"{'grid':>11} {'threads':>7} {'route [s]':>10} {'accum [s]':>10} {'Mcells/s':>9}"
     print(header)
     print("-" * len(header))
+    single = {}
+    expand = {}
     for n in args.sizes:
         z = surface(n)
         grid = RasterGrid(n, n, 1.0)
@@ -72,6 +80,23 @@ def main() -> None:
                 del routing
             rate = n * n / (best_route + best_acc) / 1e6
             print(f"{n:>5}x{n:<5} {threads:>7} {best_route:>10.3f} {best_acc:>10.3f} {rate:>9.1f}")
+            if threads == 1:
+                single[n] = rate
+        numba.set_num_threads(min(args.threads))
+        best_expand = float("inf")
+        for _ in range(args.repeats):
+            routing = route_dinf(z, grid)
+            t = time.perf_counter()
+            routing.receivers  # noqa: B018 (the first read expands the receiver mask)
+            best_expand = min(best_expand, time.perf_counter() - t)
+            del routing
+        expand[n] = best_expand
+    print()
+    for n, t in expand.items():
+        print(f"routing.receivers, first read (not in the times above), {n}x{n}: {t:.3f} s")
+    print()
+    for n, rate in single.items():
+        print(f"single thread, route_dinf + accumulate, {n}x{n}: {rate:.1f} Mcells/s")
 
 
 if __name__ == "__main__":

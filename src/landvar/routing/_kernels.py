@@ -21,14 +21,18 @@ facet ``k`` spans directions ``k`` and ``(k + 1) % 8``. Receivers of a node are 
 in increasing ``d``, and ``mask`` has bit ``d`` set for each of them, so the ``c``-th set bit of
 a node's mask is the direction of its receiver in column ``c``.
 
-Speed notes (why the kernels look the way they do): the facet pass is written so that LLVM
-vectorizes it -- neighbours are read through row views at non-negative constant offsets
-(numba's negative-index wraparound otherwise turns every load into a gather), every choice is
-a select rather than a branch, and results go to row-local buffers first (the compiler cannot
-prove that the output arguments do not alias, and then does not vectorize). The graph kernels
-walk the 1-byte receiver mask instead of the (N, 2) int64 receivers, and keep their pushes
-branch-free: the graph traversal is bound by memory latency and mispredicted branches, not
-arithmetic.
+Speed notes (why the kernels look the way they do; measured at 2048^2, single thread):
+
+- The facet pass is written so that LLVM vectorizes it: neighbours are read through row views
+  at non-negative constant offsets (numba's negative-index wraparound otherwise turns every
+  load into a gather), every choice is a select rather than a branch, and results go to
+  row-local buffers first (the compiler cannot prove that the output arguments do not alias,
+  and then does not vectorize). It outputs the receivers as the 1-byte mask only.
+- The graph kernels (in-degree, Kahn's order, accumulation) walk that mask, not (N, 2) int64
+  receivers; they are bound by memory latency and mispredicted branches, not arithmetic, so
+  their pushes are branch-free, their indices unsigned (no wraparound code) and the
+  accumulation prefetches the nodes it will visit next.
+- Large arrays are allocated by the caller with numpy, which puts them on huge pages.
 """
 
 from __future__ import annotations
@@ -122,7 +126,8 @@ def _prefetch(typingctx, array, index):
     return sig, codegen
 
 
-# how many nodes ahead of the current one the graph kernels prefetch (measured: 16-64 alike)
+# how many nodes ahead of the current one the accumulation prefetches (measured: 16-64 alike;
+# prefetching in Kahn's loop did not help, its data is mostly in L2)
 PREFETCH_AHEAD = 32
 
 
@@ -556,9 +561,14 @@ def accumulate_mask(order, mask, nx, proportions, source, out):
     sink = uint64(n)
     width = uint64(proportions.size // n)
     last = order.size - 1
+    unx = uint64(nx)
     for t in range(order.size):
+        # the node visited PREFETCH_AHEAD steps later: its own data and the rows of its
+        # receivers (east/west receivers share its cache line of ``out``)
         ahead = uint64(order[min(t + PREFETCH_AHEAD, last)])
         _prefetch(out, ahead)
+        _prefetch(out, ahead + unx)
+        _prefetch(out, ahead - unx)
         _prefetch(proportions, width * ahead)
         _prefetch(mask, ahead)
         i = uint64(order[t])

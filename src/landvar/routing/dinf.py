@@ -15,6 +15,12 @@ Conventions (science notes §1, §3):
   as many columns as the most demanding node needs (two on any surface without exact ties, and
   on any surface with pits, where the first steepest candidate wins).
 - Edge nodes are outlets: they receive but do not route, and have no cell area.
+- **The graph.** Each node's receivers are stored as one byte, :attr:`FlowRouting.receiver_mask`
+  (bit ``d`` set for flow to the neighbour in direction ``d``, 0 E ... 7 SE, counter-clockwise);
+  :attr:`FlowRouting.receivers` lists the same receivers as flat indices in increasing ``d``,
+  expanded from the mask when first read. The topological order is Kahn's algorithm on that
+  graph (in-degrees counted from the neighbours' masks, then sources first, each node queued
+  once its last donor is done): O(N), no sorting. :func:`accumulate` walks it once.
 - **Pits and flats.** An interior node with no downslope facet would trap flow. When there is
   any, routing is computed on a *copy* of the surface filled by Priority-Flood + epsilon from
   the edges (Barnes et al. 2014): every depression is raised to its spill level and given the
@@ -59,9 +65,10 @@ class FlowRouting:
     grid : RasterGrid
         The grid routed on.
     receivers : int64 array, shape (N, w)
-        Flat indices of each node's receivers in increasing direction ``d`` (see ``mask``),
+        Flat indices of each node's receivers in increasing direction ``d`` (see ``receiver_mask``),
         ``-1`` where there is none (``w = 2`` unless exact facet ties need more). Expanded
-        from ``mask`` on first access (a property; the routing kernels only need the mask).
+        from ``receiver_mask`` on first access (a property: the routing kernels only need
+        the mask, so code that never reads ``receivers`` never pays for them).
     proportions : float64 array, shape (N, w)
         Fraction of the node's flow sent to each receiver; rows sum to 1 for routed nodes.
     slope : float64 array, shape (N,)
@@ -72,7 +79,7 @@ class FlowRouting:
         Index 0..7 of the steepest facet, ``-1`` on outlets.
     order : int64 array, shape (N,)
         Topological order: every donor comes before all its receivers.
-    mask : uint8 array, shape (N,)
+    receiver_mask : uint8 array, shape (N,)
         Receiver directions: bit ``d`` is set if the node sends flow to its neighbour in
         direction ``d`` (0 E, 1 NE, 2 N, 3 NW, 4 W, 5 SW, 6 S, 7 SE). Receivers are listed in
         increasing ``d``, so the ``c``-th set bit is the direction of ``receivers[:, c]``.
@@ -90,7 +97,7 @@ class FlowRouting:
     angle: NDArray[np.float64]
     facet: NDArray[np.int8]
     order: NDArray[np.int64]
-    mask: NDArray[np.uint8]
+    receiver_mask: NDArray[np.uint8]
     surface: NDArray[np.float64]
     n_pits: int
     n_raised: int
@@ -99,7 +106,7 @@ class FlowRouting:
     def receivers(self) -> NDArray[np.int64]:
         """Flat receiver indices, shape (N, w), -1 padding (see the class docstring)."""
         out = np.empty(self.proportions.shape, dtype=np.int64)
-        _kernels.receivers_from_mask(self.mask, self.grid.nx, out.reshape(-1))
+        _kernels.receivers_from_mask(self.receiver_mask, self.grid.nx, out.reshape(-1))
         return out
 
     @cached_property
@@ -208,7 +215,7 @@ def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
         angle=angle,
         facet=facet,
         order=order[: grid.size],
-        mask=mask,
+        receiver_mask=mask,
         surface=surface,
         n_pits=n_pits,
         n_raised=int(n_raised),
@@ -241,7 +248,12 @@ def accumulate(routing: FlowRouting, source: ArrayLike) -> NDArray[np.float64]:
     # N + 1 entries, the last a sink for absent receivers; allocated by numpy (huge pages)
     out = np.empty(flat.size + 1)
     _kernels.accumulate_mask(
-        routing.order, routing.mask, routing.grid.nx, routing.proportions.reshape(-1), flat, out
+        routing.order,
+        routing.receiver_mask,
+        routing.grid.nx,
+        routing.proportions.reshape(-1),
+        flat,
+        out,
     )
     return out[: flat.size].reshape(src.shape)
 
