@@ -221,6 +221,21 @@ def test_conservation_order_and_proportions(seed: int) -> None:
     assert (routing.receivers[~inner] == -1).all()
 
 
+def test_order_is_int32_and_the_int64_kernel_path_agrees() -> None:
+    """Orders are int32 below 2**31 nodes; the int64 path (larger grids) gives the same order."""
+    from landvar.routing import _kernels
+
+    rng = np.random.default_rng(11)
+    z = rng.normal(size=(23, 31))
+    grid = RasterGrid(23, 31, 1.0)
+    routing = route_dinf(z, grid)
+    assert routing.order.dtype == np.int32
+    wide = np.empty(grid.size + 1, dtype=np.int64)
+    mask = routing.receiver_mask
+    assert _kernels.topological_order(mask, grid.ny, grid.nx, wide) == grid.size
+    np.testing.assert_array_equal(wide[: grid.size], routing.order)
+
+
 # ----------------------------------------------------------------------------- pits
 
 

@@ -499,9 +499,9 @@ def indegree(mask, ny, nx, indeg):
 def topological_order(mask, ny, nx, order):
     """Order of nodes with every donor before its receivers (Kahn's algorithm, O(N)).
 
-    ``order`` (int64[N + 1], one slot of scratch) receives the order; returns its length,
-    less than N if the receiver graph has a cycle. The queue of Kahn's algorithm is ``order``
-    itself; pushes are branch-free (written always, counted only if ready). Indices are
+    ``order`` (int32 or int64 [N + 1], one slot of scratch) receives the order; returns its
+    length, less than N if the receiver graph has a cycle. The queue of Kahn's algorithm is
+    ``order`` itself; pushes are branch-free (written always, counted only if ready). Indices are
     unsigned (``uint64``; ``i + off`` wraps around to ``i - |off|``) because numba adds
     negative-index wraparound code to every signed index, a third of this loop's work.
     """

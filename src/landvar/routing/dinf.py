@@ -77,8 +77,10 @@ class FlowRouting:
         Facet angle ``r`` in ``[0, pi/4]`` [rad] of the steepest facet (first of tied ones).
     facet : int8 array, shape (N,)
         Index 0..7 of the steepest facet, ``-1`` on outlets.
-    order : int64 array, shape (N,)
-        Topological order: every donor comes before all its receivers.
+    order : int32 array, shape (N,)
+        Topological order: every donor comes before all its receivers. Flat node indices, int32
+        (half the memory traffic of int64 for the order's writers and readers) unless the grid
+        has 2**31 nodes or more, then int64.
     receiver_mask : uint8 array, shape (N,)
         Receiver directions: bit ``d`` is set if the node sends flow to its neighbour in
         direction ``d`` (0 E, 1 NE, 2 N, 3 NW, 4 W, 5 SW, 6 S, 7 SE). Receivers are listed in
@@ -96,7 +98,7 @@ class FlowRouting:
     slope: NDArray[np.float64]
     angle: NDArray[np.float64]
     facet: NDArray[np.int8]
-    order: NDArray[np.int64]
+    order: NDArray[np.int32] | NDArray[np.int64]
     receiver_mask: NDArray[np.uint8]
     surface: NDArray[np.float64]
     n_pits: int
@@ -204,7 +206,8 @@ def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
         proportions, slope, angle, facet, mask, left = _facets(surface, grid, False)
         if left:  # cannot happen: every filled node has a strictly lower 8-neighbour
             raise RuntimeError(f"{left} pits remain after Priority-Flood; please report this")
-    order = np.empty(grid.size + 1, dtype=np.int64)  # one slot of scratch for the kernel
+    # one slot of scratch for the kernel; int32 indices while they fit
+    order = np.empty(grid.size + 1, dtype=np.int32 if grid.size < 2**31 - 1 else np.int64)
     if _kernels.topological_order(mask, grid.ny, grid.nx, order) != grid.size:
         # cannot happen: receivers are strictly lower
         raise RuntimeError("the receiver graph has a cycle; please report this")
