@@ -102,10 +102,10 @@ def _atan_unit(x: float) -> float:
 
 @intrinsic
 def _prefetch(typingctx, array, index):
-    """Hint the CPU to fetch ``array[index]`` into cache (LLVM ``llvm.prefetch``; no effect on
-    results, never faults). The graph kernels know the nodes they will visit a few dozen
-    steps ahead from ``order``; prefetching them overlaps the cache misses that otherwise
-    stall the traversal."""
+    """Hint the CPU to fetch ``array[index]`` into cache (LLVM ``llvm.prefetch``: no effect on
+    results, and no fault even for an address outside the array). The accumulation knows from
+    ``order`` the nodes it will visit a few dozen steps ahead; prefetching them overlaps the
+    cache misses that otherwise stall it."""
     sig = types.void(array, index)
 
     def codegen(context, builder, signature, args):
@@ -303,18 +303,18 @@ def _facet_rows(z, ny, nx, dx, split_ties, proportions, slope, angle, facet, mas
             # (d1, d2) = (1, 0) unless an interior won: then 0 < d2 < d1
             r = (QUARTER_PI if (kb & 1) == 1 else 0.0) if is_edge else _atan_unit(d2 / d1)
             frac = r / QUARTER_PI
-            # facet k spans directions k and k + 1 (k = 7: 7 and 0); the cardinal one is the
-            # first in increasing d for even k and for k = 7
+            # facet k spans directions k and k + 1 (k = 7: 7 and 0). Direction k gets p_k (the
+            # diagonal's frac for odd k, the cardinal's 1 - frac for even k), the other one
+            # 1 - p_k; listed in increasing d, so for k = 7 the other one comes first.
             last = k == 7
-            cardinal_first = ((k & 1) == 0) | last
             d_first = kb if is_edge else (0 if last else k)
             d_second = 7 if last else k + 1
-            p_first = 1.0 if is_edge else (1.0 - frac if cardinal_first else frac)
+            p_k = 1.0 if is_edge else (frac if (k & 1) == 1 else 1.0 - frac)
             two = routed & (not is_edge)
             bq[col] = best
             tied[col] = routed & split_ties & (second == best)
-            p0[col] = p_first if routed else 0.0
-            p1[col] = 1.0 - p_first if two else 0.0
+            p0[col] = (1.0 - p_k if last else p_k) if routed else 0.0
+            p1[col] = (p_k if last else 1.0 - p_k) if two else 0.0
             sb[col] = np.sqrt(best) / dx if routed else 0.0
             ab[col] = r if routed else 0.0
             fb[col] = k if routed else -1

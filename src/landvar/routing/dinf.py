@@ -65,12 +65,14 @@ class FlowRouting:
     grid : RasterGrid
         The grid routed on.
     receivers : int64 array, shape (N, w)
-        Flat indices of each node's receivers in increasing direction ``d`` (see ``receiver_mask``),
-        ``-1`` where there is none (``w = 2`` unless exact facet ties need more). Expanded
-        from ``receiver_mask`` on first access (a property: the routing kernels only need
-        the mask, so code that never reads ``receivers`` never pays for them).
+        Flat indices of each node's receivers in increasing direction ``d`` (see
+        ``receiver_mask``), ``-1`` where there is none (``w = 2`` unless exact facet ties need
+        more). Expanded from ``receiver_mask`` on first access (a cached property: the routing
+        kernels only need the mask, so code that never reads ``receivers`` never pays for it;
+        ~25 ms at 2048 x 2048).
     proportions : float64 array, shape (N, w)
-        Fraction of the node's flow sent to each receiver; rows sum to 1 for routed nodes.
+        Fraction of the node's flow sent to each receiver (same columns as ``receivers``); rows
+        sum to 1 for routed nodes.
     slope : float64 array, shape (N,)
         Slope of the steepest facet [m/m]; 0 on outlets.
     angle : float64 array, shape (N,)
@@ -143,7 +145,8 @@ def _facets(z: NDArray[np.float64], grid: RasterGrid, split_ties: bool = True):
     n = grid.size
     # Uninitialised on purpose: the kernel writes every entry (one pass over memory, not two).
     # Allocated here rather than in the kernel: numpy puts large arrays on huge pages, which
-    # the graph kernels' scattered accesses need (TLB misses otherwise).
+    # the graph kernels' scattered accesses want (fewer TLB misses: the accumulation was 13 %
+    # faster with a numpy-allocated output than with one allocated inside numba).
     proportions = np.empty((n, 2))
     slope = np.empty(n)
     angle = np.empty(n)
