@@ -15,6 +15,12 @@ Conventions (science notes §1, §3):
   as many columns as the most demanding node needs (two on any surface without exact ties, and
   on any surface with pits, where the first steepest candidate wins).
 - Edge nodes are outlets: they receive but do not route, and have no cell area.
+- **The graph.** Each node's receivers are stored as one byte, :attr:`FlowRouting.receiver_mask`
+  (bit ``d`` set for flow to the neighbour in direction ``d``, 0 E ... 7 SE, counter-clockwise);
+  :attr:`FlowRouting.receivers` lists the same receivers as flat indices in increasing ``d``,
+  expanded from the mask when first read. The topological order is Kahn's algorithm on that
+  graph (in-degrees counted from the neighbours' masks, then sources first, each node queued
+  once its last donor is done): O(N), no sorting. :func:`accumulate` walks it once.
 - **Pits and flats.** An interior node with no downslope facet would trap flow. When there is
   any, routing is computed on a *copy* of the surface filled by Priority-Flood + epsilon from
   the edges (Barnes et al. 2014): every depression is raised to its spill level and given the
@@ -59,18 +65,28 @@ class FlowRouting:
     grid : RasterGrid
         The grid routed on.
     receivers : int64 array, shape (N, w)
-        Flat indices of each node's receivers, ``-1`` where there is none (``w = 2`` unless
-        exact facet ties need more).
+        Flat indices of each node's receivers in increasing direction ``d`` (see
+        ``receiver_mask``), ``-1`` where there is none (``w = 2`` unless exact facet ties need
+        more). Expanded from ``receiver_mask`` on first access (a cached property: the routing
+        kernels only need the mask, so code that never reads ``receivers`` never pays for it;
+        ~25 ms at 2048 x 2048).
     proportions : float64 array, shape (N, w)
-        Fraction of the node's flow sent to each receiver; rows sum to 1 for routed nodes.
+        Fraction of the node's flow sent to each receiver (same columns as ``receivers``); rows
+        sum to 1 for routed nodes.
     slope : float64 array, shape (N,)
         Slope of the steepest facet [m/m]; 0 on outlets.
     angle : float64 array, shape (N,)
         Facet angle ``r`` in ``[0, pi/4]`` [rad] of the steepest facet (first of tied ones).
     facet : int8 array, shape (N,)
         Index 0..7 of the steepest facet, ``-1`` on outlets.
-    order : int64 array, shape (N,)
-        Topological order: every donor comes before all its receivers.
+    order : int32 array, shape (N,)
+        Topological order: every donor comes before all its receivers. Flat node indices, int32
+        (half the memory traffic of int64 for the order's writers and readers) unless the grid
+        has 2**31 nodes or more, then int64.
+    receiver_mask : uint8 array, shape (N,)
+        Receiver directions: bit ``d`` is set if the node sends flow to its neighbour in
+        direction ``d`` (0 E, 1 NE, 2 N, 3 NW, 4 W, 5 SW, 6 S, 7 SE). Receivers are listed in
+        increasing ``d``, so the ``c``-th set bit is the direction of ``receivers[:, c]``.
     surface : float64 array, shape (ny, nx)
         Surface actually routed on (the input, or its pit-filled copy) [m].
     n_pits : int
@@ -80,15 +96,22 @@ class FlowRouting:
     """
 
     grid: RasterGrid
-    receivers: NDArray[np.int64]
     proportions: NDArray[np.float64]
     slope: NDArray[np.float64]
     angle: NDArray[np.float64]
     facet: NDArray[np.int8]
-    order: NDArray[np.int64]
+    order: NDArray[np.int32] | NDArray[np.int64]
+    receiver_mask: NDArray[np.uint8]
     surface: NDArray[np.float64]
     n_pits: int
     n_raised: int
+
+    @cached_property
+    def receivers(self) -> NDArray[np.int64]:
+        """Flat receiver indices, shape (N, w), -1 padding (see the class docstring)."""
+        out = np.empty(self.proportions.shape, dtype=np.int64)
+        _kernels.receivers_from_mask(self.receiver_mask, self.grid.nx, out.reshape(-1))
+        return out
 
     @cached_property
     def direction(self) -> NDArray[np.float64]:
@@ -100,7 +123,10 @@ class FlowRouting:
         return np.mod(out, 2 * np.pi)
 
 
-def _as_elevation(elevation: ArrayLike) -> NDArray[np.float64]:
+NOT_FINITE = "elevation contains NaN or infinite values"
+
+
+def _as_elevation(elevation: ArrayLike, check_finite: bool = True) -> NDArray[np.float64]:
     arr = np.asarray(elevation)
     if arr.dtype.kind not in "iuf":
         raise ValueError(f"elevation must be a real numeric array, got dtype {arr.dtype}")
@@ -109,33 +135,44 @@ def _as_elevation(elevation: ArrayLike) -> NDArray[np.float64]:
     if min(arr.shape) < 3:
         raise ValueError(f"elevation must be at least 3 x 3 nodes, got shape {arr.shape}")
     arr = np.ascontiguousarray(arr, dtype=np.float64)
-    if not np.isfinite(arr).all():
-        raise ValueError("elevation contains NaN or infinite values")
+    # route_dinf leaves this check to the facet kernel, which reads every value anyway
+    if check_finite and not np.isfinite(arr).all():
+        raise ValueError(NOT_FINITE)
     return arr
 
 
-def _facets(z: NDArray[np.float64], grid: RasterGrid, width: int, split_ties: bool = True):
+def _facets(z: NDArray[np.float64], grid: RasterGrid, split_ties: bool = True):
     n = grid.size
     # Uninitialised on purpose: the kernel writes every entry (one pass over memory, not two).
-    receivers = np.empty((n, width), dtype=np.int64)
-    proportions = np.empty((n, width))
+    # Allocated here rather than in the kernel: numpy puts large arrays on huge pages, which
+    # the graph kernels' scattered accesses want (fewer TLB misses: the accumulation was 13 %
+    # faster with a numpy-allocated output than with one allocated inside numba).
+    proportions = np.empty((n, 2))
     slope = np.empty(n)
     angle = np.empty(n)
     facet = np.empty(n, dtype=np.int8)
-    pits, need = _kernels.dinf_facets(
-        z.ravel(),
+    mask = np.empty(n, dtype=np.uint8)
+    flat = z.ravel()
+    pits, need, bad = _kernels.dinf_facets(
+        flat,
         grid.ny,
         grid.nx,
         grid.dx,
         split_ties,
-        width,
-        receivers,
-        proportions,
+        proportions.reshape(-1),
         slope,
         angle,
         facet,
+        mask,
     )
-    return receivers, proportions, slope, angle, facet, int(pits), int(need)
+    if bad:
+        raise ValueError(NOT_FINITE)
+    if need > 2:  # exact ties with more than two receivers (symmetric surfaces only)
+        wide = np.zeros((n, int(need)))
+        wide[:, :2] = proportions
+        _kernels.dinf_ties(flat, grid.ny, grid.nx, mask, wide)
+        proportions = wide
+    return proportions, slope, angle, facet, mask, int(pits)
 
 
 def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
@@ -159,32 +196,32 @@ def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
     """
     if not isinstance(grid, RasterGrid):
         raise ValueError(f"grid must be a landvar.grid.RasterGrid, got {type(grid).__name__}")
-    z = _as_elevation(elevation)
+    z = _as_elevation(elevation, check_finite=False)  # checked by the facet pass
     if z.shape != grid.shape:
         raise ValueError(f"elevation has shape {z.shape}, grid has shape {grid.shape}")
-    receivers, proportions, slope, angle, facet, n_pits, need = _facets(z, grid, 2)
+    proportions, slope, angle, facet, mask, n_pits = _facets(z, grid)
     surface, n_raised = z, 0
     if n_pits:
         filled, n_raised = _kernels.priority_flood_epsilon(z.ravel(), grid.ny, grid.nx)
         surface = filled.reshape(grid.shape)
         # Filled flats are full of exact ties that mean nothing physically: take the first
         # steepest facet there (the fill's own tie-breaking is not symmetric anyway).
-        receivers, proportions, slope, angle, facet, left, need = _facets(surface, grid, 2, False)
+        proportions, slope, angle, facet, mask, left = _facets(surface, grid, False)
         if left:  # cannot happen: every filled node has a strictly lower 8-neighbour
             raise RuntimeError(f"{left} pits remain after Priority-Flood; please report this")
-    if need > 2:
-        receivers, proportions, slope, angle, facet, _, _ = _facets(surface, grid, need)
-    order = _kernels.topological_order(receivers)
-    if order.size != grid.size:  # cannot happen: receivers are strictly lower
+    # one slot of scratch for the kernel; int32 indices while they fit
+    order = np.empty(grid.size + 1, dtype=np.int32 if grid.size < 2**31 - 1 else np.int64)
+    if _kernels.topological_order(mask, grid.ny, grid.nx, order) != grid.size:
+        # cannot happen: receivers are strictly lower
         raise RuntimeError("the receiver graph has a cycle; please report this")
     return FlowRouting(
         grid=grid,
-        receivers=receivers,
         proportions=proportions,
         slope=slope,
         angle=angle,
         facet=facet,
-        order=order,
+        order=order[: grid.size],
+        receiver_mask=mask,
         surface=surface,
         n_pits=n_pits,
         n_raised=int(n_raised),
@@ -214,8 +251,17 @@ def accumulate(routing: FlowRouting, source: ArrayLike) -> NDArray[np.float64]:
     if src.ndim == 2 and src.shape != routing.grid.shape:
         raise ValueError(f"source has shape {src.shape}, grid has shape {routing.grid.shape}")
     flat = np.ascontiguousarray(src, dtype=np.float64).ravel()
-    out = _kernels.accumulate_kernel(routing.order, routing.receivers, routing.proportions, flat)
-    return out.reshape(src.shape)
+    # N + 1 entries, the last a sink for absent receivers; allocated by numpy (huge pages)
+    out = np.empty(flat.size + 1)
+    _kernels.accumulate_mask(
+        routing.order,
+        routing.receiver_mask,
+        routing.grid.nx,
+        routing.proportions.reshape(-1),
+        flat,
+        out,
+    )
+    return out[: flat.size].reshape(src.shape)
 
 
 def upstream_fraction(routing: FlowRouting, target: ArrayLike) -> NDArray[np.float64]:
@@ -248,7 +294,7 @@ def upstream_fraction(routing: FlowRouting, target: ArrayLike) -> NDArray[np.flo
 def _grid_for(elevation: ArrayLike, dx: float) -> tuple[NDArray[np.float64], RasterGrid]:
     if isinstance(dx, bool) or not isinstance(dx, numbers.Real):
         raise ValueError(f"dx must be a positive number of metres, got {dx!r}")
-    z = _as_elevation(elevation)
+    z = _as_elevation(elevation, check_finite=False)  # route_dinf checks it
     return z, RasterGrid.like(z, dx)
 
 
