@@ -30,6 +30,22 @@ from tests.workflow.helpers import (
 pytestmark = pytest.mark.workflow
 
 
+#: every figure rule, named as its output stem; the supplementary ones are not listed in the
+#: tiny config, so its default (all four) applies
+FIGURE_RULES = (
+    "fig1_surface_3d",
+    "fig2_lem_ci_sweep",
+    "fig3_ocn_gamma",
+    "fig4_coordinates",
+    "fig5_area_distribution",
+    "fig6_long_profiles",
+    "figS1_identity_residuals",
+    "figS2_second_variation",
+    "figS3_dual_perturbations",
+    "figS4_k0_functional",
+)
+
+
 @pytest.fixture(scope="module")
 def finished_run(tmp_path_factory) -> Path:
     """One full run of the tiny config, shared by the tests that only read its outputs."""
@@ -66,21 +82,7 @@ def test_dry_run_lists_the_expected_jobs(tmp_path: Path) -> None:
     n_ocn = len(cfg["ocn"]["runs"])
     assert counts["lem_params"] == counts["lem_steady_state"] == counts["diagnose_lem"] == n_lem
     assert counts["ocn_params"] == counts["ocn_optimise"] == counts["diagnose_ocn"] == n_ocn
-    for rule in (
-        "claims_table",
-        "fig1_surface_3d",
-        "fig2_lem_ci_sweep",
-        "fig3_ocn_gamma",
-        "fig4_coordinates",
-        "fig5_area_distribution",
-        "fig6_long_profiles",
-        # supplementary figures: not listed in the tiny config, so its default (all four)
-        "figS1_identity_residuals",
-        "figS2_second_variation",
-        "figS3_dual_perturbations",
-        "figS4_k0_functional",
-        "all",
-    ):
+    for rule in ("claims_table", *FIGURE_RULES, "all"):
         assert counts[rule] == 1, rule
     assert sum(counts.values()) == 3 * n_lem + 3 * n_ocn + 12
 
@@ -163,18 +165,7 @@ def test_full_run_outputs(finished_run: Path) -> None:
     for path in (finished_run / "results" / "lem").glob("*.nc"):
         ds = io.read_dataset(path, kind="lem")
         assert "config_sha256" in ds.attrs
-    for stem in (
-        "fig1_surface_3d",
-        "fig2_lem_ci_sweep",
-        "fig3_ocn_gamma",
-        "fig4_coordinates",
-        "fig5_area_distribution",
-        "fig6_long_profiles",
-        "figS1_identity_residuals",
-        "figS2_second_variation",
-        "figS3_dual_perturbations",
-        "figS4_k0_functional",
-    ):
+    for stem in FIGURE_RULES:
         for fmt in cfg["figures"]["formats"]:
             figure = finished_run / "figures" / f"{stem}.{fmt}"
             assert figure.stat().st_size > 1000, figure

@@ -174,6 +174,10 @@ def step_scale(elevation: ArrayLike, variation: ArrayLike, dx: float) -> float:
     ``h + εg`` can first vanish. Steps are given as fractions η of it."""
     h, G, dx = _gradients(elevation, dx)
     _, gs, norm2 = _variation_cells(h, G, variation, dx)
+    return _step_scale(gs, norm2)
+
+
+def _step_scale(gs, norm2) -> float:
     return float(np.sqrt(norm2 / np.sum(gs**2, axis=0)).min())
 
 
@@ -207,7 +211,7 @@ def j2_line(
     Gs, gs, norm2 = _variation_cells(h, G, variation, dx)
     p = exponent_p(m)
     c = prefactor(m, K, U) * dx**h.ndim
-    scale = float(np.sqrt(norm2 / np.sum(gs**2, axis=0)).min())
+    scale = _step_scale(gs, norm2)
     eps = eta * scale
     delta = np.array([c * _increment(Gs, gs, norm2, p, e) for e in eps])
     return {"eps": eps, "step_scale": scale, "delta": delta}
