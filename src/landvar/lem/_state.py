@@ -143,17 +143,21 @@ def factorize(mat: sp.csc_matrix):
 class LinearSolver:
     """Solves the step systems, refactorising only when an older LU is not good enough.
 
-    Once the network has nearly settled, one step's matrix ``I/dt - J`` differs from the
-    previous one only through the drift of slopes and areas and a few facet changes, so the LU
-    of an earlier step is an excellent preconditioner: GMRES with it (relative tolerance
-    ``rtol``, at most ``max_iter`` iterations) costs a few triangular solves instead of a
-    factorisation (~40 ms at 1e4 unknowns, ~300 ms at 7e4). A fresh LU is made whenever the
-    caller does not allow reuse, more than ``max_flips`` facets differ from those of the
+    One step's matrix ``I/dt - J`` differs from the previous one through the change of dt, the
+    drift of slopes and areas and a few facet changes, so the LU of an earlier step is a good
+    preconditioner: GMRES with it (at most ``max_iter`` iterations, to the caller's relative
+    tolerance, ``rtol`` by default) costs a few triangular solves instead of a factorisation
+    (~40 ms at 1e4 unknowns, ~300 ms at 7e4). A fresh LU is made whenever the caller does not
+    allow reuse, more than ``max_flips`` facets (None: no limit) differ from those of the
     factorised matrix, the LU is ``max_age`` solves old, or GMRES misses the tolerance.
     """
 
     def __init__(
-        self, rtol: float = 1e-6, max_iter: int = 10, max_age: int = 25, max_flips: int = 20
+        self,
+        rtol: float = 1e-6,
+        max_iter: int = 10,
+        max_age: int = 25,
+        max_flips: int | None = None,
     ) -> None:
         self.rtol = rtol
         self.max_iter = max_iter
@@ -176,17 +180,32 @@ class LinearSolver:
         return (
             self.lu is not None
             and self.age < self.max_age
-            and int(np.count_nonzero(facet != self.facet)) <= self.max_flips
+            and (
+                self.max_flips is None
+                or int(np.count_nonzero(facet != self.facet)) <= self.max_flips
+            )
         )
 
-    def solve(self, mat, rhs: NDArray[np.float64], facet: NDArray[np.int8], reuse: bool):
-        """``mat^-1 rhs``; ``facet`` is the network ``mat`` was built on."""
+    def solve(
+        self,
+        mat,
+        rhs: NDArray[np.float64],
+        facet: NDArray[np.int8],
+        reuse: bool,
+        rtol: float | None = None,
+    ):
+        """``mat^-1 rhs``; ``facet`` is the network ``mat`` was built on.
+
+        ``rtol`` (default: the solver's own) is the relative residual an old LU's GMRES solution
+        must reach to be used; a fresh LU solves to round-off.
+        """
+        rtol = self.rtol if rtol is None else rtol
         if reuse and self._usable(facet):
             self.age += 1
             n = rhs.size
             pre = LinearOperator((n, n), matvec=self.lu.solve, dtype=np.float64)
             x, info = gmres(
-                mat, rhs, x0=self.lu.solve(rhs), M=pre, rtol=self.rtol,
+                mat, rhs, x0=self.lu.solve(rhs), M=pre, rtol=rtol,
                 restart=self.max_iter, maxiter=1,
             )  # fmt: skip
             if info == 0:

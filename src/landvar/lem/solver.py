@@ -123,6 +123,19 @@ RESTART_DT = 1.0
 PROBE_STALL_STEPS = 20
 PROBE_STEPS = 8
 PROBE_GAIN = 0.1
+#: A probe stops after PROBE_PATIENCE steps without a new best max|R|, or when max|R| rises
+#: above PROBE_RISE times its value at the start.
+PROBE_PATIENCE = 2
+PROBE_RISE = 1e3
+
+#: Inexact Newton: the frozen-area step's linear system is solved to the relative tolerance
+#: FORCING_FACTOR * max|R|/U, at most FORCING_MAX (and at least LinearSolver.rtol). A step far
+#: from the steady state only needs to point the right way, and an older LU with a few GMRES
+#: iterations gives that; solving every step to 1e-6 meant a fresh LU on most steps (measured,
+#: 700 x 100, m = 0.5, CI = 100, seed 0: 252 LUs in 373 steps, 117 s; with the forcing term
+#: and LU reuse in every phase, 55 LUs in 260 steps, 30 s).
+FORCING_MAX = 0.1
+FORCING_FACTOR = 0.1
 
 ProgressCallback = Callable[..., None]
 
@@ -262,7 +275,6 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         mat = system_matrix(state, p, ops, 1.0 / dt)
         rhs = state.f_signed[inside]
         facet = state.routing.facet
-        reuse = dt >= coupled_dt
         new = None
         use_coupled = (
             p.K > 0
@@ -272,7 +284,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         )
         if use_coupled:
             run.coupled_tried += 1
-            lu = linear.preconditioner(mat, facet, reuse)
+            lu = linear.preconditioner(mat, facet, True)
             new = _trial(state, coupled_solve(state, p, ops, mat, lu, rhs)[0], p, ops)
             if new is None or not (new.rms_signed < state.rms_signed):
                 new = None
@@ -282,7 +294,8 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         else:
             cooldown = max(cooldown - 1, 0)
         if new is None:
-            new = _trial(state, linear.solve(mat, rhs, facet, reuse), p, ops)
+            eta = _forcing(state.max_residual / p.U, linear.rtol)
+            new = _trial(state, linear.solve(mat, rhs, facet, True, eta), p, ops)
         if new is None:
             run.rejected += 1
             rejections += 1
@@ -320,17 +333,32 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
             best, best_step = state.max_residual, run.steps
 
 
+def _forcing(residual: float, floor: float) -> float:
+    """Relative tolerance of the linear solve of a frozen-area step at max|R|/U = ``residual``.
+
+    An inexact-Newton forcing term: ``FORCING_FACTOR * residual``, between ``floor`` and
+    ``FORCING_MAX``.
+    """
+    return min(FORCING_MAX, max(floor, FORCING_FACTOR * residual))
+
+
 def _probe(
     state: State, p: LEMParams, ops: Operators, linear: LinearSolver, dt: float, run: _Run
 ) -> State | None:
     """Up to PROBE_STEPS area-coupled Newton steps from ``state``, kept only if they pay off.
 
-    Each step must lower the RMS residual; the sequence is kept (and recorded as steps of the
-    run) only if it reaches the tolerance or lowers max|R| by PROBE_GAIN, else the run goes on
-    from ``state`` as if the probe never happened: a probe cannot leave the run worse off.
+    The steps need not lower the residual one by one: out of a stalled state the first Newton
+    step often raises max|R| a hundredfold (a facet flips) and the next ones converge
+    quadratically (measured: 700 x 100, m = 0.5, CI = 1e3, stalled at 3e-5: 2.8e-3, 3.9e-6,
+    2.2e-10, 1.5e-14). The probe stops at an unusable step, after PROBE_PATIENCE steps without
+    a new best max|R|, or when max|R| exceeds PROBE_RISE times its value at the start. The
+    steps up to the best state are kept (and recorded as steps of the run) if that state
+    reaches the tolerance or lowers max|R| by PROBE_GAIN; else the run goes on from ``state``
+    as if the probe never happened: a probe cannot leave the run worse off.
     """
     trail = []
     current = state
+    best, best_at, idle = state.max_residual, 0, 0
     saved = (linear.lu, linear.facet, linear.age)  # restored if the probe is discarded
     tol_abs = p.tol * p.U
     for _ in range(PROBE_STEPS):
@@ -338,28 +366,31 @@ def _probe(
         lu = linear.preconditioner(mat, current.routing.facet, True)
         rhs = current.f_signed[ops.interior]
         new = _trial(current, coupled_solve(current, p, ops, mat, lu, rhs)[0], p, ops)
-        if new is None or not (new.rms_signed < current.rms_signed):
+        if new is None or new.max_residual > PROBE_RISE * state.max_residual:
             break
         trail.append(new)
         current = new
-        if current.max_residual <= tol_abs:
+        if new.max_residual < best:
+            best, best_at, idle = new.max_residual, len(trail), 0
+        else:
+            idle += 1
+        if best <= tol_abs or idle >= PROBE_PATIENCE:
             break
     run.probes += 1
-    if not trail or not (
-        current.max_residual <= tol_abs or current.max_residual <= PROBE_GAIN * state.max_residual
-    ):
+    if not best_at or not (best <= tol_abs or best <= PROBE_GAIN * state.max_residual):
         log.debug("probe from max|R|/U=%.3g discarded", state.max_residual / p.U)
         linear.lu, linear.facet, linear.age = saved
         return None
+    trail = trail[:best_at]
     log.debug(
         "probe: max|R|/U %.3g -> %.3g in %d coupled steps",
-        state.max_residual / p.U, current.max_residual / p.U, len(trail),
+        state.max_residual / p.U, best / p.U, len(trail),
     )  # fmt: skip
     for step in trail:
         run.time += dt
         run.coupled_accepted += 1
         run.record(step, dt)
-    return current
+    return trail[-1]
 
 
 def _trial(state: State, delta: NDArray[np.float64], p: LEMParams, ops: Operators) -> State | None:
