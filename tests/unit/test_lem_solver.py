@@ -235,6 +235,71 @@ def test_a_probe_that_does_not_pay_off_is_discarded(monkeypatch):
     assert np.array_equal(probing.elevation, plain.elevation)
 
 
+def test_the_forcing_term_follows_the_residual_within_its_bounds():
+    # Inexact Newton: the linear tolerance is FORCING_FACTOR * max|R|/U, clipped to
+    # [floor, FORCING_MAX]; exact values, no tolerance needed.
+    from landvar.lem import solver
+
+    f, top = solver.FORCING_FACTOR, solver.FORCING_MAX
+    assert solver._forcing(1e3, 1e-6) == top
+    assert solver._forcing(1e-3, 1e-6) == f * 1e-3
+    assert solver._forcing(1e-9, 1e-6) == 1e-6
+
+
+class _StubState:
+    """What the probe reads of a state: max|R|, and a network for the (stubbed) matrix."""
+
+    def __init__(self, max_residual):
+        self.max_residual = max_residual
+        self.f_signed = np.zeros(4)
+        self.routing = type("R", (), {"facet": np.zeros(4, dtype=np.int8)})()
+
+
+def _probe_with(monkeypatch, residuals, p):
+    """Run solver._probe from max|R| = 1 whose coupled steps reach ``residuals`` in turn."""
+    from landvar.lem import solver
+
+    steps = iter(_StubState(r) for r in residuals)
+    monkeypatch.setattr(solver, "system_matrix", lambda *a: None)
+    monkeypatch.setattr(solver, "coupled_solve", lambda *a: (None, 0))
+    monkeypatch.setattr(solver, "_trial", lambda *a: next(steps, None))
+    linear = solver.LinearSolver()
+    linear.preconditioner = lambda *a: None
+    linear.lu, linear.facet, linear.age = "old LU", "old facets", 3
+    run = solver._Run(p, None)
+    ops = type("O", (), {"interior": np.arange(4)})()
+    out = solver._probe(_StubState(1.0), p, ops, linear, 1.0, run)
+    return out, run, linear
+
+
+def test_a_probe_may_climb_before_it_converges(monkeypatch):
+    # Out of a stalled state the first Newton step can raise max|R| a hundredfold and the next
+    # ones converge (measured on a 700 x 100 run: 3e-5 -> 2.8e-3 -> 3.9e-6 -> 2e-10); the
+    # probe must keep going past the rise and keep the steps up to its best state, not those
+    # after it.
+    from landvar.lem import solver
+
+    p = LEMParams.from_ci(1e3, nx=8, ny=8, dx=1.0, m=0.5, D=D, U=1.0, tol=1e-12)
+    assert solver.PROBE_PATIENCE >= 1 and solver.PROBE_RISE > 100
+    out, run, _ = _probe_with(monkeypatch, [100.0, 1e-2, 1e-5, 3e-5, 4e-5, 5e-5, 6e-5], p)
+    assert out is not None and out.max_residual == 1e-5
+    assert run.steps == 3 and run.residuals == [100.0, 1e-2, 1e-5]
+    assert run.coupled_accepted == 3 and run.probes == 1
+
+
+def test_a_probe_that_runs_away_or_gains_too_little_is_discarded(monkeypatch):
+    from landvar.lem import solver
+
+    p = LEMParams.from_ci(1e3, nx=8, ny=8, dx=1.0, m=0.5, D=D, U=1.0, tol=1e-12)
+    rise = 2 * solver.PROBE_RISE
+    for residuals in ([rise, 1e-9], [0.5, 0.6, 0.7, 0.8, 1e-9]):
+        # a rise beyond PROBE_RISE stops it at once; a best of 0.5 (gain < 10) stops it after
+        # PROBE_PATIENCE idle steps, before the 1e-9 that a longer probe would have found
+        out, run, linear = _probe_with(monkeypatch, residuals, p)
+        assert out is None and run.steps == 0 and run.probes == 1
+        assert (linear.lu, linear.facet, linear.age) == ("old LU", "old facets", 3)
+
+
 # --------------------------------------------------------------------------- contract
 
 

@@ -18,5 +18,6 @@ rule ocn_optimise:
         landvar=LANDVAR,
         code=code_hash("ocn", "io.py"),
     shell:
-        "NUMBA_NUM_THREADS={threads} {params.landvar} ocn --params {input.params} --out {output}"
+        "NUMBA_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads} OMP_NUM_THREADS={threads}"
+        " {params.landvar} ocn --params {input.params} --out {output}"
         " > {log} 2>&1"
