@@ -26,6 +26,11 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   bit), and there every step flips the node and raises the residual; rejecting those steps
   pinned runs forever (measured: m = 1.5, CI = 100 at max|R|/U = 1e-3; m = 0.5, CI = 1e4 at
   3e-2), accepting them lets the network move on.
+  The linear systems are solved inexactly (inexact Newton): GMRES preconditioned by the LU of
+  an earlier step, in every phase, to the relative tolerance ``FORCING_FACTOR * max|R|/U``
+  (at most ``FORCING_MAX``); a fresh LU only when that fails. Far from the steady state a
+  step only has to point the right way, and near it the tolerance tightens with the residual,
+  which keeps the final steps Newton steps.
   The frozen-area step at large dt is not Newton but a fixed-point iteration over the
   routing: it solves for h with the areas of the previous state. Where the channelisation
   feedback (more area -> deeper valley -> more area) makes that map expanding, it cycles
@@ -33,7 +38,8 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   at max|R|/U ~ 1e-2, its facet flips all between facets sharing a cardinal neighbour). So
   when in the Newton regime the best max|R| has not halved for ``PROBE_STALL_STEPS`` steps,
   at any residual, a *Newton probe* runs up to ``PROBE_STEPS`` area-coupled steps from the
-  current state and keeps them only if they converge or gain a factor ``PROBE_GAIN``
+  current state (they may raise max|R| before they converge) and keeps those up to the best
+  state only if it converges or gains a factor ``PROBE_GAIN``
   (there: 1e-2 -> 3e-9 in 4 steps); a discarded probe leaves the run exactly as it was.
   If the Newton regime stalls near the end (max|R|/U <= 1e-3 and the best max|R| has not
   halved in ``STALL_STEPS`` steps), dt
@@ -41,8 +47,9 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   discrete equations (a grid-scale channelisation feedback, no root nearby), where
   Newton-sized steps hover and physical-sized ones let the surface and network move on
   (measured: m = 0.5, CI = 1e4, seed 1, stuck at 5e-5 for 2000 steps without, converged in
-  288 with). Not every such trap is left: m = 0.5, CI = 1e5, seed 3 ends at 1.3e-5 (an
-  odd-even mode along a channel bank, 18 restarts).
+  288 with). The slowest such case measured, m = 1.5, CI = 1e4, seed 3 (square), converges
+  in 2665 steps (20 restarts); its stall, like that of 700 x 100, m = 0.5, CI = 1e3, seed
+  20201214 at 3e-5, was left by a probe whose first step raised max|R|.
 - ``K = 0``: the Poisson problem ``D lap(h) + U = 0`` is linear and its Jacobian exact, so the
   same iteration is run with ``dt = dt_max`` from the first step (Newton: one step, one check).
 - ``D = 0``: ``K a^m S = U`` is solved node by node from the outlets up (receivers before
@@ -133,7 +140,7 @@ PROBE_RISE = 1e3
 #: from the steady state only needs to point the right way, and an older LU with a few GMRES
 #: iterations gives that; solving every step to 1e-6 meant a fresh LU on most steps (measured,
 #: 700 x 100, m = 0.5, CI = 100, seed 0: 252 LUs in 373 steps, 117 s; with the forcing term
-#: and LU reuse in every phase, 55 LUs in 260 steps, 30 s).
+#: and LU reuse in every phase, 52 LUs in 208 steps, 33 s).
 FORCING_MAX = 0.1
 FORCING_FACTOR = 0.1
 
