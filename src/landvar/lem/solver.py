@@ -26,6 +26,11 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   bit), and there every step flips the node and raises the residual; rejecting those steps
   pinned runs forever (measured: m = 1.5, CI = 100 at max|R|/U = 1e-3; m = 0.5, CI = 1e4 at
   3e-2), accepting them lets the network move on.
+  The linear systems are solved inexactly (inexact Newton): GMRES preconditioned by the LU of
+  an earlier step, in every phase, to the relative tolerance ``FORCING_FACTOR * max|R|/U``
+  (at most ``FORCING_MAX``); a fresh LU only when that fails. Far from the steady state a
+  step only has to point the right way, and near it the tolerance tightens with the residual,
+  which keeps the final steps Newton steps.
   The frozen-area step at large dt is not Newton but a fixed-point iteration over the
   routing: it solves for h with the areas of the previous state. Where the channelisation
   feedback (more area -> deeper valley -> more area) makes that map expanding, it cycles
@@ -33,7 +38,8 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   at max|R|/U ~ 1e-2, its facet flips all between facets sharing a cardinal neighbour). So
   when in the Newton regime the best max|R| has not halved for ``PROBE_STALL_STEPS`` steps,
   at any residual, a *Newton probe* runs up to ``PROBE_STEPS`` area-coupled steps from the
-  current state and keeps them only if they converge or gain a factor ``PROBE_GAIN``
+  current state (they may raise max|R| before they converge) and keeps those up to the best
+  state only if it converges or gains a factor ``PROBE_GAIN``
   (there: 1e-2 -> 3e-9 in 4 steps); a discarded probe leaves the run exactly as it was.
   If the Newton regime stalls near the end (max|R|/U <= 1e-3 and the best max|R| has not
   halved in ``STALL_STEPS`` steps), dt
@@ -41,8 +47,9 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   discrete equations (a grid-scale channelisation feedback, no root nearby), where
   Newton-sized steps hover and physical-sized ones let the surface and network move on
   (measured: m = 0.5, CI = 1e4, seed 1, stuck at 5e-5 for 2000 steps without, converged in
-  288 with). Not every such trap is left: m = 0.5, CI = 1e5, seed 3 ends at 1.3e-5 (an
-  odd-even mode along a channel bank, 18 restarts).
+  288 with). The slowest such case measured, m = 1.5, CI = 1e4, seed 3 (square), converges
+  in 2665 steps (20 restarts); its stall, like that of 700 x 100, m = 0.5, CI = 1e3, seed
+  20201214 at 3e-5, was left by a probe whose first step raised max|R|.
 - ``K = 0``: the Poisson problem ``D lap(h) + U = 0`` is linear and its Jacobian exact, so the
   same iteration is run with ``dt = dt_max`` from the first step (Newton: one step, one check).
 - ``D = 0``: ``K a^m S = U`` is solved node by node from the outlets up (receivers before
@@ -123,6 +130,19 @@ RESTART_DT = 1.0
 PROBE_STALL_STEPS = 20
 PROBE_STEPS = 8
 PROBE_GAIN = 0.1
+#: A probe stops after PROBE_PATIENCE steps without a new best max|R|, or when max|R| rises
+#: above PROBE_RISE times its value at the start.
+PROBE_PATIENCE = 2
+PROBE_RISE = 1e3
+
+#: Inexact Newton: the frozen-area step's linear system is solved to the relative tolerance
+#: FORCING_FACTOR * max|R|/U, at most FORCING_MAX (and at least LinearSolver.rtol). A step far
+#: from the steady state only needs to point the right way, and an older LU with a few GMRES
+#: iterations gives that; solving every step to 1e-6 meant a fresh LU on most steps (measured,
+#: 700 x 100, m = 0.5, CI = 100, seed 0: 252 LUs in 373 steps, 117 s; with the forcing term
+#: and LU reuse in every phase, 52 LUs in 208 steps, 33 s).
+FORCING_MAX = 0.1
+FORCING_FACTOR = 0.1
 
 ProgressCallback = Callable[..., None]
 
@@ -262,7 +282,6 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         mat = system_matrix(state, p, ops, 1.0 / dt)
         rhs = state.f_signed[inside]
         facet = state.routing.facet
-        reuse = dt >= coupled_dt
         new = None
         use_coupled = (
             p.K > 0
@@ -272,7 +291,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         )
         if use_coupled:
             run.coupled_tried += 1
-            lu = linear.preconditioner(mat, facet, reuse)
+            lu = linear.preconditioner(mat, facet, True)
             new = _trial(state, coupled_solve(state, p, ops, mat, lu, rhs)[0], p, ops)
             if new is None or not (new.rms_signed < state.rms_signed):
                 new = None
@@ -282,7 +301,8 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         else:
             cooldown = max(cooldown - 1, 0)
         if new is None:
-            new = _trial(state, linear.solve(mat, rhs, facet, reuse), p, ops)
+            eta = _forcing(state.max_residual / p.U, linear.rtol)
+            new = _trial(state, linear.solve(mat, rhs, facet, True, eta), p, ops)
         if new is None:
             run.rejected += 1
             rejections += 1
@@ -320,17 +340,32 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
             best, best_step = state.max_residual, run.steps
 
 
+def _forcing(residual: float, floor: float) -> float:
+    """Relative tolerance of the linear solve of a frozen-area step at max|R|/U = ``residual``.
+
+    An inexact-Newton forcing term: ``FORCING_FACTOR * residual``, between ``floor`` and
+    ``FORCING_MAX``.
+    """
+    return min(FORCING_MAX, max(floor, FORCING_FACTOR * residual))
+
+
 def _probe(
     state: State, p: LEMParams, ops: Operators, linear: LinearSolver, dt: float, run: _Run
 ) -> State | None:
     """Up to PROBE_STEPS area-coupled Newton steps from ``state``, kept only if they pay off.
 
-    Each step must lower the RMS residual; the sequence is kept (and recorded as steps of the
-    run) only if it reaches the tolerance or lowers max|R| by PROBE_GAIN, else the run goes on
-    from ``state`` as if the probe never happened: a probe cannot leave the run worse off.
+    The steps need not lower the residual one by one: out of a stalled state the first Newton
+    step often raises max|R| a hundredfold (a facet flips) and the next ones converge
+    quadratically (measured: 700 x 100, m = 0.5, CI = 1e3, stalled at 3e-5: 2.8e-3, 3.9e-6,
+    2.2e-10, 1.5e-14). The probe stops at an unusable step, after PROBE_PATIENCE steps without
+    a new best max|R|, or when max|R| exceeds PROBE_RISE times its value at the start. The
+    steps up to the best state are kept (and recorded as steps of the run) if that state
+    reaches the tolerance or lowers max|R| by PROBE_GAIN; else the run goes on from ``state``
+    as if the probe never happened: a probe cannot leave the run worse off.
     """
     trail = []
     current = state
+    best, best_at, idle = state.max_residual, 0, 0
     saved = (linear.lu, linear.facet, linear.age)  # restored if the probe is discarded
     tol_abs = p.tol * p.U
     for _ in range(PROBE_STEPS):
@@ -338,28 +373,31 @@ def _probe(
         lu = linear.preconditioner(mat, current.routing.facet, True)
         rhs = current.f_signed[ops.interior]
         new = _trial(current, coupled_solve(current, p, ops, mat, lu, rhs)[0], p, ops)
-        if new is None or not (new.rms_signed < current.rms_signed):
+        if new is None or new.max_residual > PROBE_RISE * state.max_residual:
             break
         trail.append(new)
         current = new
-        if current.max_residual <= tol_abs:
+        if new.max_residual < best:
+            best, best_at, idle = new.max_residual, len(trail), 0
+        else:
+            idle += 1
+        if best <= tol_abs or idle >= PROBE_PATIENCE:
             break
     run.probes += 1
-    if not trail or not (
-        current.max_residual <= tol_abs or current.max_residual <= PROBE_GAIN * state.max_residual
-    ):
+    if not best_at or not (best <= tol_abs or best <= PROBE_GAIN * state.max_residual):
         log.debug("probe from max|R|/U=%.3g discarded", state.max_residual / p.U)
         linear.lu, linear.facet, linear.age = saved
         return None
+    trail = trail[:best_at]
     log.debug(
         "probe: max|R|/U %.3g -> %.3g in %d coupled steps",
-        state.max_residual / p.U, current.max_residual / p.U, len(trail),
+        state.max_residual / p.U, best / p.U, len(trail),
     )  # fmt: skip
     for step in trail:
         run.time += dt
         run.coupled_accepted += 1
         run.record(step, dt)
-    return current
+    return trail[-1]
 
 
 def _trial(state: State, delta: NDArray[np.float64], p: LEMParams, ops: Operators) -> State | None:
