@@ -147,9 +147,9 @@ class LinearSolver:
     drift of slopes and areas and a few facet changes, so the LU of an earlier step is a good
     preconditioner: GMRES with it (at most ``max_iter`` iterations, to the caller's relative
     tolerance, ``rtol`` by default) costs a few triangular solves instead of a factorisation
-    (~40 ms at 1e4 unknowns, ~300 ms at 7e4). A fresh LU is made whenever the caller does not
-    allow reuse, more than ``max_flips`` facets (None: no limit) differ from those of the
-    factorised matrix, the LU is ``max_age`` solves old, or GMRES misses the tolerance.
+    (~40 ms at 1e4 unknowns, ~300 ms at 7e4). A fresh LU is made whenever there is none yet,
+    more than ``max_flips`` facets (None: no limit) differ from those of the factorised
+    matrix, the LU is ``max_age`` solves old, or GMRES misses the tolerance.
     """
 
     def __init__(
@@ -191,7 +191,6 @@ class LinearSolver:
         mat,
         rhs: NDArray[np.float64],
         facet: NDArray[np.int8],
-        reuse: bool,
         rtol: float | None = None,
     ):
         """``mat^-1 rhs``; ``facet`` is the network ``mat`` was built on.
@@ -200,7 +199,7 @@ class LinearSolver:
         must reach to be used; a fresh LU solves to round-off.
         """
         rtol = self.rtol if rtol is None else rtol
-        if reuse and self._usable(facet):
+        if self._usable(facet):
             self.age += 1
             n = rhs.size
             pre = LinearOperator((n, n), matvec=self.lu.solve, dtype=np.float64)
@@ -213,9 +212,9 @@ class LinearSolver:
                 return x
         return self._refresh(mat, facet).solve(rhs)
 
-    def preconditioner(self, mat, facet: NDArray[np.int8], reuse: bool):
-        """An LU of ``mat`` or, if allowed and usable, of a recent similar matrix."""
-        if reuse and self._usable(facet):
+    def preconditioner(self, mat, facet: NDArray[np.int8]):
+        """An LU of ``mat`` or, if usable, of a recent similar matrix."""
+        if self._usable(facet):
             return self.lu
         return self._refresh(mat, facet)
 

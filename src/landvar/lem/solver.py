@@ -291,7 +291,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         )
         if use_coupled:
             run.coupled_tried += 1
-            lu = linear.preconditioner(mat, facet, True)
+            lu = linear.preconditioner(mat, facet)
             new = _trial(state, coupled_solve(state, p, ops, mat, lu, rhs)[0], p, ops)
             if new is None or not (new.rms_signed < state.rms_signed):
                 new = None
@@ -302,7 +302,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
             cooldown = max(cooldown - 1, 0)
         if new is None:
             eta = _forcing(state.max_residual / p.U, linear.rtol)
-            new = _trial(state, linear.solve(mat, rhs, facet, True, eta), p, ops)
+            new = _trial(state, linear.solve(mat, rhs, facet, eta), p, ops)
         if new is None:
             run.rejected += 1
             rejections += 1
@@ -370,7 +370,7 @@ def _probe(
     tol_abs = p.tol * p.U
     for _ in range(PROBE_STEPS):
         mat = system_matrix(current, p, ops, 1.0 / dt)
-        lu = linear.preconditioner(mat, current.routing.facet, True)
+        lu = linear.preconditioner(mat, current.routing.facet)
         rhs = current.f_signed[ops.interior]
         new = _trial(current, coupled_solve(current, p, ops, mat, lu, rhs)[0], p, ops)
         if new is None or new.max_residual > PROBE_RISE * state.max_residual:
