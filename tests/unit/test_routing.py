@@ -399,17 +399,21 @@ def test_upstream_fraction_integrates_to_the_area_through_a_node(seed: int) -> N
 
 
 def test_branch_free_arctangent_matches_numpy() -> None:
-    """The kernel's own atan on [0, 1] (used for facet angles) is within 1e-15 of numpy's.
+    """The kernel's own atan(y/x), 0 <= y <= x (used for facet angles), is within 1e-15 of numpy.
 
     1e-15 relative (a few ulps) keeps the flow proportions three orders of magnitude inside the
-    round-off tolerance of the area tests; the reduction boundary tan(pi/8) is sampled too.
+    round-off tolerance of the area tests. Ratios are sampled on [0, 1], at the reduction
+    boundary tan(pi/8), with x spanning 1e-300 to 1e300 (slopes of any size: one division
+    must not under- or overflow where two did not).
     """
-    from landvar.routing._kernels import TAN_EIGHTH_PI, _atan_unit
+    from landvar.routing._kernels import TAN_EIGHTH_PI, _atan_ratio
 
-    x = np.concatenate(
+    ratio = np.concatenate(
         [np.linspace(0.0, 1.0, 20001), [TAN_EIGHTH_PI, np.nextafter(TAN_EIGHTH_PI, 1), 1e-300]]
     )
-    got = np.array([_atan_unit(v) for v in x])
-    ref = np.arctan(x)
-    assert got[0] == 0.0
-    np.testing.assert_allclose(got, ref, rtol=1e-15, atol=0)
+    for scale in (1.0, 1e-300, 3.7e-5, 1e300):
+        y = ratio * scale
+        got = np.array([_atan_ratio(v, scale) for v in y])
+        ref = np.arctan2(y, scale)
+        assert got[0] == 0.0
+        np.testing.assert_allclose(got, ref, rtol=1e-15, atol=0)

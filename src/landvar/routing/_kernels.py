@@ -81,18 +81,20 @@ TAN_EIGHTH_PI = np.tan(np.pi / 8)
 
 
 @njit(cache=True, inline="always", error_model="numpy")
-def _atan_unit(x: float) -> float:
-    """atan(x) for x in [0, 1], branch-free (vectorizable); relative error <= 1e-15.
+def _atan_ratio(y: float, x: float) -> float:
+    """atan(y / x) for 0 <= y <= x, x > 0, branch-free (vectorizable); relative error <= 1e-15.
 
     libm's atan2 costs about half of the whole facet kernel and cannot be vectorized; this is
-    within 9e-16 of numpy's arctan (measured and tested), far below the 1e-12 round-off bound
+    within 1e-15 of numpy's arctan2 (measured and tested), far below the 1e-12 round-off bound
     the routing tests hold the areas to.
 
-    Range reduction atan(x) = pi/4 + atan((x - 1)/(x + 1)) above tan(pi/8), then the fitted
-    odd polynomial of :func:`_atan_coefficients`.
+    Range reduction atan(y/x) = pi/4 + atan((y - x)/(y + x)) above y/x = tan(pi/8), then the
+    fitted odd polynomial of :func:`_atan_coefficients`. One division serves both branches:
+    vector divisions are among the facet pass's costliest instructions (dividing twice, as in
+    atan(t) of t = y/x, cost 6 ms of 86 at 2048^2).
     """
-    big = x > TAN_EIGHTH_PI
-    t = (x - 1.0) / (x + 1.0) if big else x
+    big = y > TAN_EIGHTH_PI * x
+    t = (y - x if big else y) / (y + x if big else x)
     z = t * t
     p = ATAN_COEF[ATAN_COEF.size - 1]
     for k in range(ATAN_COEF.size - 2, -1, -1):
@@ -200,7 +202,7 @@ def _tie_weights(z, i, best, off, off_c, off_g, weight):
         e1 = z[i + off_c[k]]
         e2 = z[i + off_g[k]]
         if _inside_sq(e0 - e1, e1 - e2) == best:
-            frac = _atan_unit((e1 - e2) / (e0 - e1)) / QUARTER_PI
+            frac = _atan_ratio(e1 - e2, e0 - e1) / QUARTER_PI
             weight[(k + 1) & 6] += share * (1.0 - frac)
             weight[k | 1] += share * frac
     return count
@@ -230,6 +232,16 @@ def _facet_rows(z, ny, nx, dx, split_ties, proportions, slope, angle, facet, mas
     need_all = 0
     bad_all = 0
     m = nx - 2  # interior nodes per row
+    inv_dx = 1.0 / dx
+    # row buffers, allocated once per block (per row they cost ~6 ms at 2048^2)
+    bq = np.empty(m, dtype=np.float64)
+    tied = np.empty(m, dtype=np.bool_)
+    p0 = np.empty(m, dtype=np.float64)
+    p1 = np.empty(m, dtype=np.float64)
+    sb = np.empty(m, dtype=np.float64)
+    ab = np.empty(m, dtype=np.float64)
+    fb = np.empty(m, dtype=np.int8)
+    mb = np.empty(m, dtype=np.uint8)
     for row in range(first, last):
         base = row * nx
         # x - x == 0 is false exactly for NaN and +-inf: the input check rides along here,
@@ -251,14 +263,6 @@ def _facet_rows(z, ny, nx, dx, split_ties, proportions, slope, angle, facet, mas
         zs = z[base - nx : base]
         zc = z[base : base + nx]
         zn = z[base + nx : base + 2 * nx]
-        bq = np.empty(m, dtype=np.float64)
-        tied = np.empty(m, dtype=np.bool_)
-        p0 = np.empty(m, dtype=np.float64)
-        p1 = np.empty(m, dtype=np.float64)
-        sb = np.empty(m, dtype=np.float64)
-        ab = np.empty(m, dtype=np.float64)
-        fb = np.empty(m, dtype=np.int8)
-        mb = np.empty(m, dtype=np.uint8)
         pits = 0
         ties = 0
         need = 0
@@ -301,7 +305,7 @@ def _facet_rows(z, ny, nx, dx, split_ties, proportions, slope, angle, facet, mas
             is_edge = kb < 8
             k = kb - 8 if not is_edge else max(kb - 1, 0)  # facet; an edge's lower facet
             # (d1, d2) = (1, 0) unless an interior won: then 0 < d2 < d1
-            r = (QUARTER_PI if (kb & 1) == 1 else 0.0) if is_edge else _atan_unit(d2 / d1)
+            r = (QUARTER_PI if (kb & 1) == 1 else 0.0) if is_edge else _atan_ratio(d2, d1)
             frac = r / QUARTER_PI
             # facet k spans directions k and k + 1 (k = 7: 7 and 0). Direction k gets p_k (the
             # diagonal's frac for odd k, the cardinal's 1 - frac for even k), the other one
@@ -315,7 +319,7 @@ def _facet_rows(z, ny, nx, dx, split_ties, proportions, slope, angle, facet, mas
             tied[col] = routed & split_ties & (second == best)
             p0[col] = (1.0 - p_k if last else p_k) if routed else 0.0
             p1[col] = (p_k if last else 1.0 - p_k) if two else 0.0
-            sb[col] = np.sqrt(best) / dx if routed else 0.0
+            sb[col] = np.sqrt(best) * inv_dx if routed else 0.0
             ab[col] = r if routed else 0.0
             fb[col] = k if routed else -1
             mb[col] = ((1 << d_first) | ((1 << d_second) if two else 0)) if routed else 0
