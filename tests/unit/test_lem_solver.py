@@ -195,23 +195,26 @@ def test_interior_pits_of_the_initial_surface_do_not_stall_dt():
 
 @pytest.mark.slow
 def test_a_frozen_area_cycle_is_left_by_the_newton_probe(monkeypatch):
-    # The paper's square at m = 0.5, CI = 100 from the config's seed: the frozen-area Newton
-    # steps (routing recomputed between steps) fall into an exact 18-step cycle at
-    # max|R|/U ~ 1e-2 (measured), because that fixed-point map is expanding there. With the
-    # probe disabled the run must still be far from converged after 600 steps (> 1e-3: the
-    # cycle's floor is ~1e-2); with it, the area-coupled Newton steps converge (measured: 4 of
-    # them, 199 steps in all). A cycle whose floor fell below 1e-3 would make the first half
-    # fail, i.e. this test stops proving anything and says so.
+    # The frozen-area Newton steps (routing recomputed between steps) are a fixed-point map
+    # that channelisation feedback can make expanding, so that it wanders instead of
+    # converging. Measured on the square at m = 0.5, CI = 1e4, seed 2: without probes,
+    # max|R|/U wanders between 7e-5 and 8e-3 for the last 300 of 600 steps and never comes
+    # within 60x of the tolerance; with them the area-coupled Newton steps converge (216
+    # steps, 3 coupled). (The case this test used before, CI = 100 from the config's seed,
+    # fell into an exact 18-step cycle at ~1e-2 until the step systems were solved by
+    # right-preconditioned GMRES; on that path it converges without a probe.) A run without
+    # probes that came within 10x of the tolerance would fail the first half: this test then
+    # stops proving anything and says so.
     from landvar.lem import solver
 
-    p = LEMParams.from_ci(100.0, nx=101, ny=101, dx=1.0, m=0.5, D=D, U=U, seed=20201214)
+    p = LEMParams.from_ci(1e4, nx=101, ny=101, dx=1.0, m=0.5, D=D, U=U, seed=2)
     monkeypatch.setattr(solver, "PROBE_STALL_STEPS", 10**9)
     cycling = solve_steady_state(p.replace(max_steps=600))
-    assert not cycling.converged and cycling.residual > 1e-3
+    assert not cycling.converged and cycling.residual_history.min() > 10 * p.tol
     monkeypatch.undo()
     r = solve_steady_state(p.replace(max_steps=600))
     assert r.converged, r.stop_reason
-    assert r.coupled_steps >= 1
+    assert r.coupled_steps >= 1 and r.probes >= 1
 
 
 def test_a_probe_that_does_not_pay_off_is_discarded(monkeypatch):

@@ -10,16 +10,17 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.sparse as sp
 from numpy.typing import NDArray
-from scipy.sparse.linalg import LinearOperator, gmres, splu
+from scipy.sparse.linalg import LinearOperator, splu
 
 from landvar.grid import RasterGrid
 from landvar.lem import _kernels
+from landvar.lem._krylov import fgmres
 from landvar.lem.params import LEMParams
 from landvar.routing import FlowRouting, route_dinf
 from landvar.routing._kernels import accumulate_kernel
 from landvar.routing.dinf import FACET_CARDINAL_OFFSET, FACET_DIAGONAL_OFFSET
 
-#: Relative tolerance and restart length of GMRES for the area-coupled Newton system.
+#: Relative tolerance and length (one cycle) of GMRES for the area-coupled Newton system.
 GMRES_RTOL = 1e-6
 GMRES_RESTART = 30
 
@@ -145,11 +146,12 @@ class LinearSolver:
 
     One step's matrix ``I/dt - J`` differs from the previous one through the change of dt, the
     drift of slopes and areas and a few facet changes, so the LU of an earlier step is a good
-    preconditioner: GMRES with it (at most ``max_iter`` iterations, to the caller's relative
-    tolerance, ``rtol`` by default) costs a few triangular solves instead of a factorisation
-    (~40 ms at 1e4 unknowns, ~300 ms at 7e4). A fresh LU is made whenever there is none yet,
-    more than ``max_flips`` facets (None: no limit) differ from those of the factorised
-    matrix, the LU is ``max_age`` solves old, or GMRES misses the tolerance.
+    preconditioner: right-preconditioned GMRES with it (:func:`~landvar.lem._krylov.fgmres`,
+    at most ``max_iter`` iterations, to the caller's relative tolerance on the true residual,
+    ``rtol`` by default) costs a few triangular solves (~10 ms each at 7e4 unknowns) instead
+    of a factorisation (~40 ms at 1e4 unknowns, ~300 ms at 7e4). A fresh LU is made whenever
+    there is none yet, more than ``max_flips`` facets (None: no limit) differ from those of
+    the factorised matrix, the LU is ``max_age`` solves old, or GMRES misses the tolerance.
     """
 
     def __init__(
@@ -195,21 +197,18 @@ class LinearSolver:
     ):
         """``mat^-1 rhs``; ``facet`` is the network ``mat`` was built on.
 
-        ``rtol`` (default: the solver's own) is the relative residual an old LU's GMRES solution
-        must reach to be used; a fresh LU solves to round-off.
+        ``rtol`` (default: the solver's own) is the relative residual ``||rhs - mat x|| /
+        ||rhs||`` an old LU's GMRES solution must reach to be used; a fresh LU solves to
+        round-off.
         """
         rtol = self.rtol if rtol is None else rtol
         if self._usable(facet):
             self.age += 1
-            n = rhs.size
-            pre = LinearOperator((n, n), matvec=self.lu.solve, dtype=np.float64)
-            x, info = gmres(
-                mat, rhs, x0=self.lu.solve(rhs), M=pre, rtol=rtol,
-                restart=self.max_iter, maxiter=1,
-            )  # fmt: skip
-            if info == 0:
+            lu = self.lu
+            out = fgmres(mat.dot, rhs, lu.solve, x0=lu.solve(rhs), rtol=rtol, restart=self.max_iter)
+            if out.converged:
                 self.reused += 1
-                return x
+                return out.x
         return self._refresh(mat, facet).solve(rhs)
 
     def preconditioner(self, mat, facet: NDArray[np.int8]):
@@ -251,16 +250,14 @@ def coupled_operator(state: State, p: LEMParams, ops: Operators, mat) -> LinearO
 
 
 def coupled_solve(state: State, p: LEMParams, ops: Operators, mat, lu, rhs):
-    """Solve ``(mat - J_area) x = rhs`` (:func:`coupled_operator`) by GMRES.
+    """Solve ``(mat - J_area) x = rhs`` (:func:`coupled_operator`) by flexible GMRES.
 
     Preconditioned with ``lu``, an LU of ``mat`` or of a similar recent matrix, and started
-    from ``lu``'s solution. Returns ``(x, info)``, ``info`` as
-    :func:`scipy.sparse.linalg.gmres` (> 0: not converged; the caller judges the step by the
-    residual it gives).
+    from ``lu``'s solution. Returns ``(x, info)``: ``info`` 0 if ``x`` meets GMRES_RTOL, else
+    the number of iterations spent (the caller judges the step by the residual it gives).
     """
-    n = ops.n
-    pre = LinearOperator((n, n), matvec=lu.solve, dtype=np.float64)
-    return gmres(
-        coupled_operator(state, p, ops, mat), rhs, x0=lu.solve(rhs), M=pre, rtol=GMRES_RTOL,
-        restart=GMRES_RESTART, maxiter=1,
+    out = fgmres(
+        coupled_operator(state, p, ops, mat).matvec, rhs, lu.solve, x0=lu.solve(rhs),
+        rtol=GMRES_RTOL, restart=GMRES_RESTART,
     )  # fmt: skip
+    return out.x, 0 if out.converged else out.iterations

@@ -26,20 +26,22 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   bit), and there every step flips the node and raises the residual; rejecting those steps
   pinned runs forever (measured: m = 1.5, CI = 100 at max|R|/U = 1e-3; m = 0.5, CI = 1e4 at
   3e-2), accepting them lets the network move on.
-  The linear systems are solved inexactly (inexact Newton): GMRES preconditioned by the LU of
-  an earlier step, in every phase, to the relative tolerance ``FORCING_FACTOR * max|R|/U``
-  (at most ``FORCING_MAX``); a fresh LU only when that fails. Far from the steady state a
-  step only has to point the right way, and near it the tolerance tightens with the residual,
-  which keeps the final steps Newton steps.
+  The linear systems are solved inexactly (inexact Newton): GMRES preconditioned (from the
+  right, so that it stops on the true residual) by the LU of an earlier step, in every phase,
+  to the relative tolerance ``FORCING_FACTOR * max|R|/U`` (at most ``FORCING_MAX``); a fresh
+  LU only when that fails. Far from the steady state a step only has to point the right way,
+  and near it the tolerance tightens with the residual, which keeps the final steps Newton
+  steps.
   The frozen-area step at large dt is not Newton but a fixed-point iteration over the
   routing: it solves for h with the areas of the previous state. Where the channelisation
   feedback (more area -> deeper valley -> more area) makes that map expanding, it cycles
   instead of converging (measured: m = 0.5, CI = 100, seed 20201214, an exact 18-step cycle
   at max|R|/U ~ 1e-2, its facet flips all between facets sharing a cardinal neighbour). So
   when in the Newton regime the best max|R| has not halved for ``PROBE_STALL_STEPS`` steps,
-  at any residual, a *Newton probe* runs up to ``PROBE_STEPS`` area-coupled steps from the
-  current state (they may raise max|R| before they converge) and keeps those up to the best
-  state only if it converges or gains a factor ``PROBE_GAIN``
+  at max|R|/U <= ``PROBE_RESIDUAL``, a *Newton probe* runs up to ``PROBE_STEPS``
+  area-coupled steps from the current state (they may raise max|R| before they converge)
+  and keeps those up to the best state only if it converges or gains a factor
+  ``PROBE_GAIN``
   (there: 1e-2 -> 3e-9 in 4 steps); a discarded probe leaves the run exactly as it was.
   If the Newton regime stalls near the end (max|R|/U <= 1e-3 and the best max|R| has not
   halved in ``STALL_STEPS`` steps), dt
@@ -120,16 +122,21 @@ COUPLED_COOLDOWN = 5
 STALL_STEPS = 50
 STALL_RESIDUAL = 1e-3
 RESTART_DT = 1.0
-#: Newton probe: when, in the Newton regime at any residual, the best max|R| has not halved
-#: for PROBE_STALL_STEPS steps, up to PROBE_STEPS area-coupled Newton steps are tried from the
-#: current state and kept only if they lower max|R| by PROBE_GAIN (or converge). The
-#: frozen-area iteration is a fixed point of the routing, not Newton, and where the
-#: channelisation feedback makes that map expanding it cycles (measured: m = 0.5, CI = 100,
+#: Newton probe: when, in the Newton regime at max|R|/U <= PROBE_RESIDUAL, the best max|R|
+#: has not halved for PROBE_STALL_STEPS steps, up to PROBE_STEPS area-coupled Newton steps are
+#: tried from the current state and kept only if they lower max|R| by PROBE_GAIN (or
+#: converge). The frozen-area iteration is a fixed point of the routing, not Newton, and where
+#: the channelisation feedback makes that map expanding it cycles (measured: m = 0.5, CI = 100,
 #: seed 20201214, an exact 18-step cycle at max|R|/U ~ 1e-2) while Newton with the area
 #: dependence converges quadratically from the same state (1e-2 -> 3e-9 in 4 steps).
 PROBE_STALL_STEPS = 20
 PROBE_STEPS = 8
 PROBE_GAIN = 0.1
+#: Probes only start at max|R|/U <= PROBE_RESIDUAL. Measured on 700 x 100, m = 0.5,
+#: CI = 1e3, seeds 0 and 20201214: all 18 probes that started above 0.1 (from 0.28 to 1.8)
+#: were discarded (the coupled Newton steps landed at 0.8-11), costing 1.5 s each; the kept
+#: ones started at 3e-5 to 0.024.
+PROBE_RESIDUAL = 0.1
 #: A probe stops after PROBE_PATIENCE steps without a new best max|R|, or when max|R| rises
 #: above PROBE_RISE times its value at the start.
 PROBE_PATIENCE = 2
@@ -322,7 +329,11 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         newton = dt >= coupled_dt
         if state.max_residual <= 0.5 * probe_best or not newton:
             probe_best, probe_step = min(probe_best, state.max_residual), run.steps
-        elif p.K > 0 and run.steps - probe_step >= PROBE_STALL_STEPS:
+        elif (
+            p.K > 0
+            and run.steps - probe_step >= PROBE_STALL_STEPS
+            and state.max_residual <= PROBE_RESIDUAL * p.U
+        ):
             probe_step = run.steps
             probed = _probe(state, p, ops, linear, dt, run)
             if probed is not None:
