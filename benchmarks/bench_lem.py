@@ -8,8 +8,8 @@ Runs, single-threaded, from the seeded random initial surface (no continuation):
   and CI in {10, 1e2, 1e3};
 
 with D = 0.005 m^2/yr, U = 0.01 m/yr, and prints per case the wall and CPU time, the steps
-(accepted pseudo-time steps; of them area-coupled; LU factorisations), the final max|R|/U, the
-trapezoid mean elevation and two measures of dissection:
+(accepted pseudo-time steps; of them area-coupled; LU factorisations; stall kicks), the final
+max|R|/U, the trapezoid mean elevation and two measures of dissection:
 
 - ``valleys``: valleys crossing the ring of nodes l/10 inside the outlet edges, i.e. peaks of
   ln a along that closed ring with a prominence of at least ln 2 (a at least twice the minima
@@ -108,6 +108,7 @@ def run_case(nx: int, ny: int, m: float, ci: float, seed: int = 0):
         steps=r.steps,
         coupled=r.coupled_steps,
         lu=r.factorizations,
+        kicks=r.kicks,
         residual=r.residual,
         converged=r.converged,
         mean=r.mean_elevation,
@@ -121,7 +122,7 @@ def run_case(nx: int, ny: int, m: float, ci: float, seed: int = 0):
 def header() -> str:
     return (
         f"{'domain':>8} {'seed':>8} {'m':>4} {'CI':>7} {'wall s':>7} {'CPU s':>7} {'steps':>6} "
-        f"{'coupled':>7} {'LU':>5} {'max|R|/U':>9} {'conv':>5} {'mean h m':>9} "
+        f"{'coupled':>7} {'LU':>5} {'kicks':>5} {'max|R|/U':>9} {'conv':>5} {'mean h m':>9} "
         f"{'valleys':>7} {'basins':>6} {'heads':>5}"
     )
 
@@ -130,6 +131,7 @@ def line(row: dict) -> str:
     return (
         f"{row['domain']:>8} {row['seed']:>8d} {row['m']:>4g} {row['ci']:>7g} {row['wall']:>7.1f} "
         f"{row['cpu']:>7.1f} {row['steps']:>6d} {row['coupled']:>7d} {row['lu']:>5d} "
+        f"{row['kicks']:>5d} "
         f"{row['residual']:>9.2e} {str(row['converged']):>5} {row['mean']:>9.4g} "
         f"{row['valleys']:>7d} {row['basins']:>6d} {row['heads']:>5d}"
     )

@@ -303,6 +303,40 @@ def test_a_probe_that_runs_away_or_gains_too_little_is_discarded(monkeypatch):
         assert (linear.lu, linear.facet, linear.age) == ("old LU", "old facets", 3)
 
 
+def test_a_kick_perturbs_only_around_the_nodes_over_tolerance_and_is_seeded():
+    # A kick adds noise in [0, perturbation * KICK_GROWTH**index) within KICK_RADIUS nodes
+    # (Chebyshev distance) of each node whose residual exceeds tol * U, never on an edge; the
+    # same state, seed and index give the same surface, another index another one. Exact
+    # comparisons: the noise is the only change.
+    from landvar.lem import solver
+    from landvar.lem._state import Operators, evaluate
+
+    p = LEMParams.from_ci(1e3, nx=41, ny=31, dx=1.0, m=0.5, D=D, U=U, seed=9)
+    ops = Operators.build(p.grid)
+    state = evaluate(solver.initial_surface(p).ravel(), p, ops, strict=True)
+    bad = [(15, 20), (2, 2)]  # one inside, one next to the edge
+    f = np.zeros(p.grid.shape)
+    for r, c in bad:
+        f[r, c] = 10 * p.tol * p.U
+    f[5, 30] = 0.5 * p.tol * p.U  # under the tolerance: no kick around it
+    state = type(state)(state.h, state.routing, state.area, state.am, state.f_signed, f.ravel())
+    index = 2
+    kicked = solver._kick(state, p, ops, index)
+    dh = (kicked.h - state.h).reshape(p.grid.shape)
+    rows, cols = np.indices(p.grid.shape)
+    near = np.zeros(p.grid.shape, dtype=bool)
+    for r, c in bad:
+        near |= (abs(rows - r) <= solver.KICK_RADIUS) & (abs(cols - c) <= solver.KICK_RADIUS)
+    near &= ~p.grid.is_outlet
+    assert np.all(dh[~near] == 0.0)
+    top = p.perturbation * solver.KICK_GROWTH**index
+    assert np.all(dh[near] > 0.0) and dh.max() < top and dh.max() > 0.5 * top
+    again = solver._kick(state, p, ops, index)
+    assert np.array_equal(again.h, kicked.h)
+    other = solver._kick(state, p, ops, index + 1)
+    assert not np.array_equal(other.h, kicked.h)
+
+
 # --------------------------------------------------------------------------- contract
 
 

@@ -73,6 +73,12 @@ class LEMResult:
     probes : int
         Newton probes tried (runs of area-coupled steps after a stall; kept only if they paid
         off, then counted in ``coupled_steps``).
+    retries : int
+        Times the run started again from its initial surface with tighter linear solves
+        after its iteration wandered (histories and steps include every attempt).
+    kicks : int
+        Times a stall that restarts could not leave was perturbed (seeded noise around the
+        nodes over the tolerance; see ``landvar.lem.solver``).
     """
 
     params: LEMParams
@@ -95,6 +101,8 @@ class LEMResult:
     factorizations: int = 0
     restarts: int = 0
     probes: int = 0
+    kicks: int = 0
+    retries: int = 0
 
     @property
     def mean_elevation(self) -> float:
@@ -140,6 +148,8 @@ class LEMResult:
             coupled_steps=int(self.coupled_steps),
             dt_restarts=int(self.restarts),
             newton_probes=int(self.probes),
+            stall_kicks=int(self.kicks),
+            retries=int(self.retries),
             channelization_index=float(self.params.ci()),
         )
         return io.attach_parameters(ds, self.params.to_dict())

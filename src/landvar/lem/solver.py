@@ -49,9 +49,17 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   discrete equations (a grid-scale channelisation feedback, no root nearby), where
   Newton-sized steps hover and physical-sized ones let the surface and network move on
   (measured: m = 0.5, CI = 1e4, seed 1, stuck at 5e-5 for 2000 steps without, converged in
-  288 with). The slowest such case measured, m = 1.5, CI = 1e4, seed 3 (square), converges
+  288 with). The slowest such case measured, m = 1.5, CI = 1e4, seed 3 (square), converged
   in 2665 steps (20 restarts); its stall, like that of 700 x 100, m = 0.5, CI = 1e3, seed
-  20201214 at 3e-5, was left by a probe whose first step raised max|R|.
+  20201214 at 3e-5, was left by a probe whose first step raised max|R| (both measured with
+  scipy's left-preconditioned GMRES, before :mod:`landvar.lem._krylov`; on the paths of the
+  current solver neither stalls).
+  Not every stall is left: the square at m = 0.5, CI = 1e5, seed 4 stops at the step limit
+  at max|R|/U = 4.2e-6 (measured). Its residual sits on three nodes at a channel head whose
+  neighbours have facet angles clipped to 0 or pi/4; restarted from the relaxation time the
+  surface returns to the same state, and probes descend to ~5e-6 and then jump as a facet
+  flips: the discrete equations have no root on either side of the switch (a sliding mode
+  of the piecewise-smooth system), and the result reports it as not converged.
 - ``K = 0``: the Poisson problem ``D lap(h) + U = 0`` is linear and its Jacobian exact, so the
   same iteration is run with ``dt = dt_max`` from the first step (Newton: one step, one check).
 - ``D = 0``: ``K a^m S = U`` is solved node by node from the outlets up (receivers before
@@ -122,6 +130,26 @@ COUPLED_COOLDOWN = 5
 STALL_STEPS = 50
 STALL_RESIDUAL = 1e-3
 RESTART_DT = 1.0
+#: Kick: when KICK_AFTER stall restarts (at max|R|/U <= STALL_RESIDUAL) in a row came back
+#: to a stall no better than half the best one before, the surface within KICK_RADIUS nodes
+#: of every node over the tolerance gets seeded noise before dt restarts, of amplitude
+#: LEMParams.perturbation (the initial noise's) times KICK_GROWTH per earlier kick. Such a
+#: stall is a sliding mode (the residual pinned on a few nodes next to a facet switch, with
+#: no root on either side of it): the physical dynamics return to it after every restart,
+#: and the Newton probes cycle across the switch (measured: square, m = 0.5, CI = 1e3, seed
+#: 20201214, probes alternating 2.1e-5 / 3.6e-6 through 28 restarts and 3000 steps; with
+#: kicks it converges after 6, in 1450 steps; kicks of a fixed 1e-3 m did not free it).
+KICK_AFTER = 2
+KICK_RADIUS = 3
+KICK_GROWTH = 2.0
+KICK_STREAM = 0x6B69636B  # separates the kicks' random stream from the initial surface's
+#: Above STALL_RESIDUAL a run *wanders* when the best max|R| has not halved in WANDER_STEPS
+#: Newton-regime steps: long enough for a forming network (~100 steps per halving, above),
+#: short enough for a frozen-area iteration that wanders at dt = dt_max (measured: 700 x 100,
+#: m = 0.5, CI = 100, seed 20201214 sat at max|R|/U = 0.093 from step 290 to the step limit,
+#: 3000). A first wander starts the run again with tighter linear solves (FORCING_*); a
+#: later one restarts dt as a stall does.
+WANDER_STEPS = 200
 #: Newton probe: when, in the Newton regime at max|R|/U <= PROBE_RESIDUAL, the best max|R|
 #: has not halved for PROBE_STALL_STEPS steps, up to PROBE_STEPS area-coupled Newton steps are
 #: tried from the current state and kept only if they lower max|R| by PROBE_GAIN (or
@@ -147,9 +175,20 @@ PROBE_RISE = 1e3
 #: from the steady state only needs to point the right way, and an older LU with a few GMRES
 #: iterations gives that; solving every step to 1e-6 meant a fresh LU on most steps (measured,
 #: 700 x 100, m = 0.5, CI = 100, seed 0: 252 LUs in 373 steps, 117 s; with the forcing term
-#: and LU reuse in every phase, 52 LUs in 208 steps, 33 s).
+#: and LU reuse in every phase, 52 LUs in 208 steps, 33 s). A factor 0.1 was too loose once
+#: GMRES stopped on the true residual (right preconditioning, :mod:`landvar.lem._krylov`):
+#: 700 x 100, m = 0.5, CI = 100, seed 20201214 then wandered at max|R|/U ~ 0.09 for 2700
+#: steps at dt = dt_max; with 0.01 it converges in 278 steps, 12 LUs. (scipy's gmres had
+#: often solved far below its tolerance, its inner test being on the preconditioned
+#: residual.) But 0.01 throughout sent 700 x 100, m = 0.5, CI = 1e3, seed 0 through stalls
+#: (2219 steps, 260 s, against 383 steps, 49 s with 0.1): the runs are chaotic in such
+#: details, and tightening the forcing from the wandering state itself did not free it.
+#: So a run starts with 0.1, and if it wanders (no halving of max|R| in WANDER_STEPS steps
+#: at dt_max above STALL_RESIDUAL) it starts once more from its initial surface with
+#: FORCING_FACTOR_WANDER (LEMResult.retries).
 FORCING_MAX = 0.1
 FORCING_FACTOR = 0.1
+FORCING_FACTOR_WANDER = 0.01
 
 ProgressCallback = Callable[..., None]
 
@@ -206,7 +245,17 @@ class _Run:
         self.coupled_accepted = 0
         self.restarts = 0
         self.probes = 0
+        self.kicks = 0
+        self.retries = 0
         self.linear: LinearSolver | None = None
+        self.earlier_factorizations = 0  # of the linear solvers of earlier attempts
+
+    def retry(self) -> None:
+        """Start a new attempt: its pseudo-time from 0, the histories go on."""
+        self.retries += 1
+        self.time = 0.0
+        if self.linear is not None:
+            self.earlier_factorizations += self.linear.factorizations
 
     def record(self, state: State, dt: float) -> None:
         residual = state.max_residual / self.params.U
@@ -257,7 +306,10 @@ class _Run:
             coupled_steps=self.coupled_accepted,
             restarts=self.restarts,
             probes=self.probes,
-            factorizations=self.linear.factorizations if self.linear is not None else 0,
+            kicks=self.kicks,
+            retries=self.retries,
+            factorizations=self.earlier_factorizations
+            + (self.linear.factorizations if self.linear is not None else 0),
         )
 
 
@@ -267,11 +319,12 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
     inside = ops.interior
     method = "newton" if p.K == 0 else "ptc"
     if p.dt_initial > 0:
-        dt = p.dt_initial
+        dt0 = p.dt_initial
     elif p.K == 0:
-        dt = p.dt_max  # linear problem, exact Jacobian: Newton from the start
+        dt0 = p.dt_max  # linear problem, exact Jacobian: Newton from the start
     else:
-        dt = min(DT0_FRACTION * p.relaxation_time(), p.dt_max)
+        dt0 = min(DT0_FRACTION * p.relaxation_time(), p.dt_max)
+    dt = dt0
     state = evaluate(h0, p, ops, strict=True)
     tol_abs = p.tol * p.U
     if state.max_residual <= tol_abs:
@@ -282,6 +335,9 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
     coupled_dt = min(COUPLED_AT * p.relaxation_time(), p.dt_max)
     best, best_step = state.max_residual, 0
     probe_best, probe_step = state.max_residual, 0
+    window = state  # the best state since the probe count last started
+    restart_best, futile = math.inf, 0
+    forcing = FORCING_FACTOR
     while True:
         reason = run.limit_reason()
         if reason:
@@ -308,7 +364,7 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         else:
             cooldown = max(cooldown - 1, 0)
         if new is None:
-            eta = _forcing(state.max_residual / p.U, linear.rtol)
+            eta = _forcing(state.max_residual / p.U, linear.rtol, forcing)
             new = _trial(state, linear.solve(mat, rhs, facet, eta), p, ops)
         if new is None:
             run.rejected += 1
@@ -327,37 +383,96 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
             return run.result(state, True, f"max|R|/U <= tol={p.tol:g}", method)
         dt = min(dt * min(max(ratio, SHRINK_FLOOR, MIN_GROWTH), p.dt_growth), p.dt_max)
         newton = dt >= coupled_dt
+        if state.max_residual < window.max_residual:
+            window = state
         if state.max_residual <= 0.5 * probe_best or not newton:
             probe_best, probe_step = min(probe_best, state.max_residual), run.steps
+            window = state
         elif (
             p.K > 0
             and run.steps - probe_step >= PROBE_STALL_STEPS
-            and state.max_residual <= PROBE_RESIDUAL * p.U
+            and window.max_residual <= PROBE_RESIDUAL * p.U
         ):
+            # from the best state of the stalled stretch: in a cycle the current state may
+            # be its worst phase
             probe_step = run.steps
-            probed = _probe(state, p, ops, linear, dt, run)
+            probed = _probe(window, p, ops, linear, dt, run)
+            window = state
             if probed is not None:
                 state = probed
                 if state.max_residual <= tol_abs:
                     return run.result(state, True, f"max|R|/U <= tol={p.tol:g}", method)
                 probe_best = min(probe_best, state.max_residual)
-        endgame = dt >= coupled_dt and state.max_residual <= STALL_RESIDUAL * p.U
-        if state.max_residual <= 0.5 * best or not endgame:
+        endgame = newton and state.max_residual <= STALL_RESIDUAL * p.U
+        patience = STALL_STEPS if endgame else WANDER_STEPS
+        if state.max_residual <= 0.5 * best or not newton:
             best, best_step = min(best, state.max_residual), run.steps
-        elif run.steps - best_step >= STALL_STEPS:
+        elif run.steps - best_step >= patience:
+            if not endgame and forcing > FORCING_FACTOR_WANDER:
+                # wandering at dt_max: start again from the initial surface, with the steps
+                # solved more tightly (see FORCING_FACTOR_WANDER)
+                log.info(
+                    "wandering at max|R|/U=%.3g after %d steps: starting again from the "
+                    "initial surface with forcing factor %g",
+                    state.max_residual / p.U, run.steps, FORCING_FACTOR_WANDER,
+                )  # fmt: skip
+                run.retry()
+                forcing = FORCING_FACTOR_WANDER
+                state = evaluate(h0, p, ops, strict=True)
+                dt, rejections, cooldown = dt0, 0, 0
+                linear = run.linear = LinearSolver()
+                best = probe_best = state.max_residual
+                best_step = probe_step = run.steps
+                window = state
+                restart_best, futile = math.inf, 0
+                continue
             run.restarts += 1
+            if endgame:  # did the restarts come back to a stall no better than before?
+                futile = futile + 1 if state.max_residual > 0.5 * restart_best else 0
+                restart_best = min(restart_best, state.max_residual)
+            if endgame and futile >= KICK_AFTER:
+                kicked = _kick(state, p, ops, run.kicks)
+                if kicked is not None:
+                    state, futile = kicked, 0
+                    run.kicks += 1
             log.debug("stalled at max|R|/U=%.3g: dt restarts", state.max_residual / p.U)
             dt = min(RESTART_DT * p.relaxation_time(), dt)
             best, best_step = state.max_residual, run.steps
 
 
-def _forcing(residual: float, floor: float) -> float:
+def _kick(state: State, p: LEMParams, ops: Operators, index: int) -> State | None:
+    """``state`` with seeded noise of amplitude ``p.perturbation`` [m] added around the nodes
+    whose residual exceeds the tolerance (within KICK_RADIUS nodes), or None if unusable.
+
+    The noise comes from ``default_rng((p.seed, KICK_STREAM, index))``: the same run kicks the
+    same way, and a kick is part of the state's history like the initial noise.
+    """
+    grid = p.grid
+    bad = (np.abs(state.f) > p.tol * p.U).reshape(grid.shape)
+    near = np.zeros_like(bad)
+    rows, cols = np.nonzero(bad)
+    for r, c in zip(rows, cols, strict=True):  # a handful of nodes: no hot loop
+        near[
+            max(r - KICK_RADIUS, 0) : r + KICK_RADIUS + 1,
+            max(c - KICK_RADIUS, 0) : c + KICK_RADIUS + 1,
+        ] = True
+    near &= ~grid.is_outlet
+    rng = np.random.default_rng((p.seed, KICK_STREAM, index))
+    h = state.h.copy()
+    noise = p.perturbation * KICK_GROWTH**index * rng.random(grid.size)
+    flat = near.ravel()
+    h[flat] += noise[flat]
+    log.debug("kick %d: %d nodes around %d over tolerance", index + 1, int(flat.sum()), rows.size)
+    return evaluate(h, p, ops)
+
+
+def _forcing(residual: float, floor: float, factor: float = FORCING_FACTOR) -> float:
     """Relative tolerance of the linear solve of a frozen-area step at max|R|/U = ``residual``.
 
-    An inexact-Newton forcing term: ``FORCING_FACTOR * residual``, between ``floor`` and
+    An inexact-Newton forcing term: ``factor * residual``, between ``floor`` and
     ``FORCING_MAX``.
     """
-    return min(FORCING_MAX, max(floor, FORCING_FACTOR * residual))
+    return min(FORCING_MAX, max(floor, factor * residual))
 
 
 def _probe(
