@@ -54,12 +54,17 @@ with the routing of the state itself (``a`` and the facets recomputed from it):
   20201214 at 3e-5, was left by a probe whose first step raised max|R| (both measured with
   scipy's left-preconditioned GMRES, before :mod:`landvar.lem._krylov`; on the paths of the
   current solver neither stalls).
-  Not every stall is left: the square at m = 0.5, CI = 1e5, seed 4 stops at the step limit
-  at max|R|/U = 4.2e-6 (measured). Its residual sits on three nodes at a channel head whose
-  neighbours have facet angles clipped to 0 or pi/4; restarted from the relaxation time the
-  surface returns to the same state, and probes descend to ~5e-6 and then jump as a facet
-  flips: the discrete equations have no root on either side of the switch (a sliding mode
-  of the piecewise-smooth system), and the result reports it as not converged.
+  Some stalls are not left that way: the square at m = 0.5, CI = 1e5, seed 4 stopped at the
+  step limit at max|R|/U = 4.2e-6 (measured). Its residual sat on three nodes at a channel
+  head whose neighbours have facet angles clipped to 0 or pi/4; restarted from the relaxation
+  time the surface returned to the same state, and probes descended to ~5e-6 and then jumped
+  as a facet flipped: the discrete equations have no root on either side of the switch (a
+  sliding mode of the piecewise-smooth system). After ``KICK_AFTER`` such futile restarts
+  the surface around the nodes over the tolerance gets seeded noise (a *kick*) and the run
+  goes on from there (that case: 3 kicks, converged in 896 steps). A run whose frozen-area
+  iteration *wanders* at dt_max above ``STALL_RESIDUAL`` starts once more from its initial
+  surface with tighter linear solves (``FORCING_FACTOR_WANDER``). A run that still does not
+  converge reports it (``converged = False`` and the reason).
 - ``K = 0``: the Poisson problem ``D lap(h) + U = 0`` is linear and its Jacobian exact, so the
   same iteration is run with ``dt = dt_max`` from the first step (Newton: one step, one check).
 - ``D = 0``: ``K a^m S = U`` is solved node by node from the outlets up (receivers before
