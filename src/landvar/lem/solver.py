@@ -93,6 +93,7 @@ from collections.abc import Callable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.ndimage import binary_dilation
 
 from landvar.lem import _kernels
 from landvar.lem._state import (
@@ -446,28 +447,26 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
 
 
 def _kick(state: State, p: LEMParams, ops: Operators, index: int) -> State | None:
-    """``state`` with seeded noise of amplitude ``p.perturbation`` [m] added around the nodes
-    whose residual exceeds the tolerance (within KICK_RADIUS nodes), or None if unusable.
+    """``state`` with seeded noise added around the nodes whose residual exceeds the tolerance
+    (within KICK_RADIUS nodes, Chebyshev distance), or None if unusable.
 
-    The noise comes from ``default_rng((p.seed, KICK_STREAM, index))``: the same run kicks the
-    same way, and a kick is part of the state's history like the initial noise.
+    The noise is uniform in [0, ``p.perturbation * KICK_GROWTH**index``) [m] and comes from
+    ``default_rng((p.seed, KICK_STREAM, index))``: the same run kicks the same way, and a kick
+    is part of the state's history like the initial noise.
     """
     grid = p.grid
     bad = (np.abs(state.f) > p.tol * p.U).reshape(grid.shape)
-    near = np.zeros_like(bad)
-    rows, cols = np.nonzero(bad)
-    for r, c in zip(rows, cols, strict=True):  # a handful of nodes: no hot loop
-        near[
-            max(r - KICK_RADIUS, 0) : r + KICK_RADIUS + 1,
-            max(c - KICK_RADIUS, 0) : c + KICK_RADIUS + 1,
-        ] = True
+    width = 2 * KICK_RADIUS + 1
+    near = binary_dilation(bad, structure=np.ones((width, width), dtype=bool))
     near &= ~grid.is_outlet
     rng = np.random.default_rng((p.seed, KICK_STREAM, index))
     h = state.h.copy()
     noise = p.perturbation * KICK_GROWTH**index * rng.random(grid.size)
     flat = near.ravel()
     h[flat] += noise[flat]
-    log.debug("kick %d: %d nodes around %d over tolerance", index + 1, int(flat.sum()), rows.size)
+    log.debug(
+        "kick %d: %d nodes around %d over tolerance", index + 1, int(flat.sum()), int(bad.sum())
+    )
     return evaluate(h, p, ops)
 
 
