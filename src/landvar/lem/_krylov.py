@@ -3,8 +3,8 @@
 Why not :func:`scipy.sparse.linalg.gmres`: it preconditions from the left, so its inner
 iteration stops on the *preconditioned* residual and only then checks the true one. With an
 LU of an earlier step as preconditioner the two disagree; measured on 700 x 100, m = 0.5,
-CI = 1e3, seed 0, 140 of the 152 GMRES failures that forced a fresh LU (~0.3 s each) had
-passed the inner test after 2-3 iterations and failed the outer one. It also spends one
+CI = 1e3, seed 0, 143 of the run's 152 fresh LUs (~0.3 s each) followed a GMRES call that
+had passed the inner test after 2-4 iterations and failed the outer one. It also spends one
 triangular solve on ``M b`` for its stopping test (~10 ms each at 7e4 unknowns, a solve per
 call). Preconditioned from the right, the Arnoldi residual *is* the true residual (to
 round-off), so the iteration stops exactly when the step is good enough, and keeping the
