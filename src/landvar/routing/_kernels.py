@@ -91,7 +91,7 @@ def _atan_ratio(y: float, x: float) -> float:
     Range reduction atan(y/x) = pi/4 + atan((y - x)/(y + x)) above y/x = tan(pi/8), then the
     fitted odd polynomial of :func:`_atan_coefficients`. One division serves both branches:
     vector divisions are among the facet pass's costliest instructions (dividing twice, as in
-    atan(t) of t = y/x, cost 6 ms of 86 at 2048^2).
+    atan(t) of t = y/x, cost 2-6 ms of 86 at 2048^2 in two interleaved measurements).
     """
     big = y > TAN_EIGHTH_PI * x
     t = (y - x if big else y) / (y + x if big else x)
