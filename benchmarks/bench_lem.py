@@ -35,6 +35,9 @@ converged sizes; ``--sequence`` starts each size from the previous one's steady 
 
 ``--png`` renders the 15 square steady states of the first seed as hillshades (rows m,
 columns CI). Every run may take up to 3000 steps (the pipeline's default limit).
+``--policy FIELD=VALUE ...`` runs with a changed :class:`landvar.lem.SolverPolicy` (e.g.
+``--policy coupled_residual=0`` never tries the in-loop coupled step): how a mechanism of the
+solver is measured to matter.
 """
 
 from __future__ import annotations
@@ -45,12 +48,13 @@ for _var in ("NUMBA_NUM_THREADS", "OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MK
     os.environ.setdefault(_var, "1")  # single-threaded, before numpy/numba load
 
 import argparse  # noqa: E402
+import dataclasses  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
 from scipy.signal import find_peaks  # noqa: E402
 
-from landvar.lem import LEMParams, solve_steady_state  # noqa: E402
+from landvar.lem import LEMParams, SolverPolicy, solve_steady_state  # noqa: E402
 
 D, U = 0.005, 0.01
 SQUARE_M = (0.5, 1.0, 1.5)
@@ -108,6 +112,7 @@ def run_case(
     initial: tuple | None = None,
     max_steps: int = 3000,
     max_wall_time: float = 3600.0,
+    policy: SolverPolicy | None = None,
 ):
     """One solve; ``initial`` = (elevation, grid) of a coarser steady state (grid sequencing)."""
     p = LEMParams.from_ci(
@@ -116,7 +121,7 @@ def run_case(
     )  # fmt: skip
     start, start_grid = initial if initial is not None else (None, None)
     wall0, cpu0 = time.perf_counter(), time.process_time()
-    r = solve_steady_state(p, initial=start, initial_grid=start_grid)
+    r = solve_steady_state(p, initial=start, initial_grid=start_grid, policy=policy)
     wall, cpu = time.perf_counter() - wall0, time.process_time() - cpu0
     grid = p.grid
     row = dict(
@@ -134,6 +139,7 @@ def run_case(
         coupled=r.coupled_steps,
         lu=r.factorizations,
         kicks=r.kicks,
+        probes=r.probes,
         residual=r.residual,
         converged=r.converged,
         mean=r.mean_elevation,
@@ -144,10 +150,23 @@ def run_case(
     return row, r
 
 
+def policy_from(pairs: list[str]) -> SolverPolicy:
+    """SolverPolicy() with the ``FIELD=VALUE`` changes of ``pairs`` (each as its default's type)."""
+    defaults = SolverPolicy()
+    changes = {}
+    for pair in pairs:
+        name, sep, value = pair.partition("=")
+        if not sep or not hasattr(defaults, name):
+            raise SystemExit(f"--policy {pair!r}: expected FIELD=VALUE with a SolverPolicy field")
+        changes[name] = type(getattr(defaults, name))(float(value))
+    return dataclasses.replace(defaults, **changes)
+
+
 def header() -> str:
     return (
         f"{'domain':>8} {'seed':>8} {'m':>4} {'CI':>7} {'wall s':>7} {'CPU s':>7} {'steps':>6} "
-        f"{'coupled':>7} {'LU':>5} {'kicks':>5} {'max|R|/U':>9} {'conv':>5} {'mean h m':>9} "
+        f"{'coupled':>7} {'LU':>5} {'probes':>6} {'restarts':>8} {'kicks':>5} {'retries':>7} "
+        f"{'max|R|/U':>9} {'conv':>5} {'mean h m':>9} "
         f"{'valleys':>7} {'basins':>6} {'heads':>5}"
     )
 
@@ -156,7 +175,7 @@ def line(row: dict) -> str:
     return (
         f"{row['domain']:>8} {row['seed']:>8d} {row['m']:>4g} {row['ci']:>7g} {row['wall']:>7.1f} "
         f"{row['cpu']:>7.1f} {row['steps']:>6d} {row['coupled']:>7d} {row['lu']:>5d} "
-        f"{row['kicks']:>5d} "
+        f"{row['probes']:>6d} {row['restarts']:>8d} {row['kicks']:>5d} {row['retries']:>7d} "
         f"{row['residual']:>9.2e} {str(row['converged']):>5} {row['mean']:>9.4g} "
         f"{row['valleys']:>7d} {row['basins']:>6d} {row['heads']:>5d}"
     )
@@ -201,7 +220,7 @@ def fitted_exponent(nodes: list[int], walls: list[float]) -> float:
     return float(np.polyfit(np.log(nodes), np.log(walls), 1)[0])
 
 
-def scaling(args: argparse.Namespace) -> list[str]:
+def scaling(args: argparse.Namespace, policy: SolverPolicy) -> list[str]:
     """Time against N on the 100 m square at each size of ``args.sizes`` (dx = 100/(n-1)):
     every (m, CI) of ``args.cases``, from the seeded random surface or, with ``--sequence``,
     from the steady state of the next smaller size (interpolated bilinearly). Prints a row per
@@ -221,7 +240,7 @@ def scaling(args: argparse.Namespace) -> list[str]:
             start = previous if args.sequence else None
             row, r = run_case(
                 n, n, m, ci, args.seeds[0], dx=dx, initial=start, max_steps=args.max_steps,
-                max_wall_time=args.max_wall,
+                max_wall_time=args.max_wall, policy=policy,
             )  # fmt: skip
             label = "random" if start is None else f"{start[1].nx}^2"
             print(
@@ -276,12 +295,19 @@ def main() -> None:
     parser.add_argument(
         "--max-steps", type=int, default=20000, help="--scaling: step limit per run"
     )
+    parser.add_argument(
+        "--policy", nargs="+", default=[], metavar="FIELD=VALUE",
+        help="solver policy fields to change (landvar.lem.SolverPolicy), e.g. kick_after=1",
+    )  # fmt: skip
     args = parser.parse_args()
+    policy = policy_from(args.policy)
+    if policy != SolverPolicy():
+        print(f"policy: {policy}")
 
     solve_steady_state(LEMParams.from_ci(100.0, nx=15, ny=15, dx=1.0, m=0.5, D=D, U=U))  # JIT
     print(f"load average at start: {os.getloadavg()[0]:.2f} (1 min), {os.cpu_count()} cores")
     if args.scaling:
-        failed = scaling(args)
+        failed = scaling(args, policy)
         print(f"not converged: {len(failed)}" + "".join(f"\n  {f}" for f in failed))
         print(f"load average at end: {os.getloadavg()[0]:.2f} (1 min)")
         return
@@ -296,7 +322,7 @@ def main() -> None:
     failed = []
     for seed in args.seeds:
         for kind, nx, ny, m, ci in cases:
-            row, r = run_case(nx, ny, m, ci, seed)
+            row, r = run_case(nx, ny, m, ci, seed, policy=policy)
             print(line(row), flush=True)
             if not r.converged:
                 failed.append(f"{kind} seed={seed} m={m:g} CI={ci:g}: {r.stop_reason}")

@@ -12,6 +12,7 @@ from landvar import io
 from landvar.grid import RasterGrid, interpolate_bilinear
 from landvar.lem import (
     LEMParams,
+    SolverPolicy,
     initial_surface,
     params_from_dataset,
     solve_steady_state,
@@ -198,7 +199,7 @@ def test_interior_pits_of_the_initial_surface_do_not_stall_dt():
 
 
 @pytest.mark.slow
-def test_a_frozen_area_cycle_is_left_by_the_newton_probe(monkeypatch):
+def test_a_frozen_area_cycle_is_left_by_the_newton_probe():
     # The frozen-area Newton steps (routing recomputed between steps) are a fixed-point map
     # that channelisation feedback can make expanding, so that it wanders instead of
     # converging. Measured on the square at m = 0.5, CI = 1e4, seed 2: without probes,
@@ -209,33 +210,26 @@ def test_a_frozen_area_cycle_is_left_by_the_newton_probe(monkeypatch):
     # right-preconditioned GMRES; on that path it converges without a probe.) A run without
     # probes that came within 10x of the tolerance would fail the first half: this test then
     # stops proving anything and says so.
-    from landvar.lem import solver
-
     p = LEMParams.from_ci(1e4, nx=101, ny=101, dx=1.0, m=0.5, D=D, U=U, seed=2)
-    monkeypatch.setattr(solver, "PROBE_STALL_STEPS", 10**9)
-    cycling = solve_steady_state(p.replace(max_steps=600))
+    no_probes = SolverPolicy(probe_stall_steps=10**9)
+    cycling = solve_steady_state(p.replace(max_steps=600), policy=no_probes)
     assert not cycling.converged and cycling.residual_history.min() > 10 * p.tol
-    monkeypatch.undo()
     r = solve_steady_state(p.replace(max_steps=600))
     assert r.converged, r.stop_reason
     assert r.coupled_steps >= 1 and r.probes >= 1
 
 
-def test_a_probe_that_does_not_pay_off_is_discarded(monkeypatch):
-    # A probe is kept only if it converges or gains PROBE_GAIN; with the gain out of reach
+def test_a_probe_that_does_not_pay_off_is_discarded():
+    # A probe is kept only if it converges or gains probe_gain; with the gain out of reach
     # (0) and a tolerance no probe can reach (1e-300: residuals floor at round-off, ~1e-15; 1e-15
     # itself was reached once the routing's summation order changed), every
     # probe must be discarded, so the run is step for step the run without probes.
-    from landvar.lem import solver
-
     p = LEMParams.from_ci(
         1e3, nx=31, ny=31, dx=100.0 / 30, m=0.5, D=D, U=U, max_steps=150, tol=1e-300
     )
-    monkeypatch.setattr(solver, "PROBE_GAIN", 0.0)
-    monkeypatch.setattr(solver, "PROBE_STALL_STEPS", 1)  # probe at every stalled step
-    probing = solve_steady_state(p)
-    monkeypatch.setattr(solver, "PROBE_STALL_STEPS", 10**9)
-    plain = solve_steady_state(p)
+    # probe at every stalled step
+    probing = solve_steady_state(p, policy=SolverPolicy(probe_gain=0.0, probe_stall_steps=1))
+    plain = solve_steady_state(p, policy=SolverPolicy(probe_stall_steps=10**9))
     assert probing.probes > 10 and plain.probes == 0
     assert probing.coupled_steps == plain.coupled_steps
     assert np.array_equal(probing.residual_history, plain.residual_history)
@@ -243,14 +237,12 @@ def test_a_probe_that_does_not_pay_off_is_discarded(monkeypatch):
 
 
 def test_the_forcing_term_follows_the_residual_within_its_bounds():
-    # Inexact Newton: the linear tolerance is FORCING_FACTOR * max|R|/U, clipped to
-    # [floor, FORCING_MAX]; exact values, no tolerance needed.
-    from landvar.lem import solver
-
-    f, top = solver.FORCING_FACTOR, solver.FORCING_MAX
-    assert solver._forcing(1e3, 1e-6) == top
-    assert solver._forcing(1e-3, 1e-6) == f * 1e-3
-    assert solver._forcing(1e-9, 1e-6) == 1e-6
+    # Inexact Newton: the linear tolerance is factor * max|R|/U, clipped to
+    # [floor, forcing_max]; exact values, no tolerance needed.
+    pol = SolverPolicy(forcing_max=0.2)
+    assert pol.forcing(1e3, 1e-6, 0.1) == 0.2
+    assert pol.forcing(1e-3, 1e-6, 0.1) == 0.1 * 1e-3
+    assert pol.forcing(1e-9, 1e-6, 0.1) == 1e-6
 
 
 class _StubState:
@@ -272,8 +264,8 @@ def _probe_with(monkeypatch, residuals, p):
     monkeypatch.setattr(solver, "_trial", lambda *a: next(steps, None))
     linear = solver.LinearSolver()
     linear.preconditioner = lambda *a: None
-    linear.lu, linear.facet, linear.age = "old LU", "old facets", 3
-    run = solver._Run(p, None)
+    linear.lu, linear.age = "old LU", 3
+    run = solver._Run(p, None, SolverPolicy())
     ops = type("O", (), {"interior": np.arange(4)})()
     out = solver._probe(_StubState(1.0), p, ops, linear, 1.0, run)
     return out, run, linear
@@ -284,10 +276,10 @@ def test_a_probe_may_climb_before_it_converges(monkeypatch):
     # ones converge (measured on a 700 x 100 run: 3e-5 -> 2.8e-3 -> 3.9e-6 -> 2e-10); the
     # probe must keep going past the rise and keep the steps up to its best state, not those
     # after it.
-    from landvar.lem import solver
 
     p = LEMParams.from_ci(1e3, nx=8, ny=8, dx=1.0, m=0.5, D=D, U=1.0, tol=1e-12)
-    assert solver.PROBE_PATIENCE >= 1 and solver.PROBE_RISE > 100
+    pol = SolverPolicy()
+    assert pol.probe_patience >= 1 and pol.probe_rise > 100
     out, run, _ = _probe_with(monkeypatch, [100.0, 1e-2, 1e-5, 3e-5, 4e-5, 5e-5, 6e-5], p)
     assert out is not None and out.max_residual == 1e-5
     assert run.steps == 3 and run.residuals == [100.0, 1e-2, 1e-5]
@@ -295,20 +287,19 @@ def test_a_probe_may_climb_before_it_converges(monkeypatch):
 
 
 def test_a_probe_that_runs_away_or_gains_too_little_is_discarded(monkeypatch):
-    from landvar.lem import solver
 
     p = LEMParams.from_ci(1e3, nx=8, ny=8, dx=1.0, m=0.5, D=D, U=1.0, tol=1e-12)
-    rise = 2 * solver.PROBE_RISE
+    rise = 2 * SolverPolicy().probe_rise
     for residuals in ([rise, 1e-9], [0.5, 0.6, 0.7, 0.8, 1e-9]):
-        # a rise beyond PROBE_RISE stops it at once; a best of 0.5 (gain < 10) stops it after
-        # PROBE_PATIENCE idle steps, before the 1e-9 that a longer probe would have found
+        # a rise beyond probe_rise stops it at once; a best of 0.5 (gain < 10) stops it after
+        # probe_patience idle steps, before the 1e-9 that a longer probe would have found
         out, run, linear = _probe_with(monkeypatch, residuals, p)
         assert out is None and run.steps == 0 and run.probes == 1
-        assert (linear.lu, linear.facet, linear.age) == ("old LU", "old facets", 3)
+        assert (linear.lu, linear.age) == ("old LU", 3)
 
 
 def test_a_kick_perturbs_only_around_the_nodes_over_tolerance_and_is_seeded():
-    # A kick adds noise in [0, perturbation * KICK_GROWTH**index) within KICK_RADIUS nodes
+    # A kick adds noise in [0, perturbation * kick_growth**index) within kick_radius nodes
     # (Chebyshev distance) of each node whose residual exceeds tol * U, never on an edge; the
     # same state, seed and index give the same surface, another index another one. Exact
     # comparisons: the noise is the only change.
@@ -325,19 +316,20 @@ def test_a_kick_perturbs_only_around_the_nodes_over_tolerance_and_is_seeded():
     f[5, 30] = 0.5 * p.tol * p.U  # under the tolerance: no kick around it
     state = type(state)(state.h, state.routing, state.area, state.am, state.f_signed, f.ravel())
     index = 2
-    kicked = solver._kick(state, p, ops, index)
+    pol = SolverPolicy(kick_radius=2, kick_growth=3.0)
+    kicked = solver._kick(state, p, ops, index, pol)
     dh = (kicked.h - state.h).reshape(p.grid.shape)
     rows, cols = np.indices(p.grid.shape)
     near = np.zeros(p.grid.shape, dtype=bool)
     for r, c in bad:
-        near |= (abs(rows - r) <= solver.KICK_RADIUS) & (abs(cols - c) <= solver.KICK_RADIUS)
+        near |= (abs(rows - r) <= pol.kick_radius) & (abs(cols - c) <= pol.kick_radius)
     near &= ~p.grid.is_outlet
     assert np.all(dh[~near] == 0.0)
-    top = p.perturbation * solver.KICK_GROWTH**index
+    top = p.perturbation * pol.kick_growth**index
     assert np.all(dh[near] > 0.0) and dh.max() < top and dh.max() > 0.5 * top
-    again = solver._kick(state, p, ops, index)
+    again = solver._kick(state, p, ops, index, pol)
     assert np.array_equal(again.h, kicked.h)
-    other = solver._kick(state, p, ops, index + 1)
+    other = solver._kick(state, p, ops, index + 1, pol)
     assert not np.array_equal(other.h, kicked.h)
 
 
@@ -421,3 +413,31 @@ def test_dataset_round_trip(tmp_path):
     assert params_from_dataset(back) == p
     assert back.attrs["stop_reason"] == r.stop_reason
     assert back["elevation"].attrs["units"] == "m"
+
+
+@pytest.mark.parametrize(
+    "field, value",
+    [("min_growth", 0.9), ("stall_steps", -1), ("probe_gain", float("nan")), ("retries", True)],
+)
+def test_a_bad_policy_is_refused_with_its_field_named(field, value):
+    with pytest.raises(ValueError, match=f"SolverPolicy.{field}"):
+        SolverPolicy(**{field: value})
+
+
+def test_solve_steady_state_refuses_a_policy_of_the_wrong_type():
+    p = LEMParams(nx=11, ny=11, dx=1.0, m=0.5, K=0.0, D=D, U=U)
+    with pytest.raises(ValueError, match="policy must be a SolverPolicy"):
+        solve_steady_state(p, policy={"min_growth": 1.5})
+
+
+def test_the_injected_policy_sets_the_dt_growth():
+    # dt grows by max(SER ratio, min_growth), at most dt_growth, per accepted step: with
+    # min_growth = dt_growth the early dt history is exactly geometric (ratios equal to
+    # within the rounding of one product, 2 ulps)
+    p = LEMParams.from_ci(100.0, nx=21, ny=21, dx=5.0, m=0.5, D=D, U=U, max_steps=10)
+    p = p.replace(dt_growth=1.7)
+    r = solve_steady_state(p, policy=SolverPolicy(min_growth=1.7))
+    ratios = r.dt_history[1:] / r.dt_history[:-1]
+    assert r.steps == 10 and np.allclose(ratios, 1.7, rtol=4.5e-16, atol=0)
+    default = solve_steady_state(p)
+    assert not np.allclose(default.dt_history[1:] / default.dt_history[:-1], 1.7)

@@ -13,12 +13,14 @@ when the residual of the steady-state equation satisfies ``max|R| <= tol * U``.
 """
 
 from landvar.lem.params import LEMParams
+from landvar.lem.policy import SolverPolicy
 from landvar.lem.result import LEMResult, params_from_dataset
 from landvar.lem.solver import initial_surface, solve_steady_state, steady_state_residual
 
 __all__ = [
     "LEMParams",
     "LEMResult",
+    "SolverPolicy",
     "initial_surface",
     "params_from_dataset",
     "solve_steady_state",

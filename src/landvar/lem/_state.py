@@ -148,74 +148,49 @@ class LinearSolver:
     drift of slopes and areas and a few facet changes, so the LU of an earlier step is a good
     preconditioner: right-preconditioned GMRES with it (:func:`~landvar.lem._krylov.fgmres`,
     at most ``max_iter`` iterations, to the caller's relative tolerance on the true residual,
-    ``rtol`` by default) costs a few triangular solves (~10 ms each at 7e4 unknowns) instead
-    of a factorisation (~40 ms at 1e4 unknowns, ~300 ms at 7e4). A fresh LU is made whenever
-    there is none yet, more than ``max_flips`` facets (None: no limit) differ from those of
-    the factorised matrix, the LU is ``max_age`` solves old, or GMRES misses the tolerance.
+    ``rtol`` by default) costs a few triangular solves instead of a factorisation. A fresh LU
+    is made whenever there is none yet, the LU is ``max_age`` solves old, or GMRES misses the
+    tolerance.
     """
 
-    def __init__(
-        self,
-        rtol: float = 1e-6,
-        max_iter: int = 10,
-        max_age: int = 25,
-        max_flips: int | None = None,
-    ) -> None:
+    def __init__(self, rtol: float = 1e-6, max_iter: int = 10, max_age: int = 25) -> None:
         self.rtol = rtol
         self.max_iter = max_iter
         self.max_age = max_age
-        self.max_flips = max_flips
         self.lu = None
-        self.facet: NDArray[np.int8] | None = None
         self.age = 0
         self.factorizations = 0
-        self.reused = 0
 
-    def _refresh(self, mat, facet: NDArray[np.int8]):
+    def _refresh(self, mat):
         self.lu = factorize(mat)
-        self.facet = facet
         self.age = 0
         self.factorizations += 1
         return self.lu
 
-    def _usable(self, facet: NDArray[np.int8]) -> bool:
-        return (
-            self.lu is not None
-            and self.age < self.max_age
-            and (
-                self.max_flips is None
-                or int(np.count_nonzero(facet != self.facet)) <= self.max_flips
-            )
-        )
+    def _usable(self) -> bool:
+        return self.lu is not None and self.age < self.max_age
 
-    def solve(
-        self,
-        mat,
-        rhs: NDArray[np.float64],
-        facet: NDArray[np.int8],
-        rtol: float | None = None,
-    ):
-        """``mat^-1 rhs``; ``facet`` is the network ``mat`` was built on.
+    def solve(self, mat, rhs: NDArray[np.float64], rtol: float | None = None):
+        """``mat^-1 rhs``.
 
         ``rtol`` (default: the solver's own) is the relative residual ``||rhs - mat x|| /
         ||rhs||`` an old LU's GMRES solution must reach to be used; a fresh LU solves to
         round-off.
         """
         rtol = self.rtol if rtol is None else rtol
-        if self._usable(facet):
+        if self._usable():
             self.age += 1
             lu = self.lu
             out = fgmres(mat.dot, rhs, lu.solve, x0=lu.solve(rhs), rtol=rtol, restart=self.max_iter)
             if out.converged:
-                self.reused += 1
                 return out.x
-        return self._refresh(mat, facet).solve(rhs)
+        return self._refresh(mat).solve(rhs)
 
-    def preconditioner(self, mat, facet: NDArray[np.int8]):
+    def preconditioner(self, mat):
         """An LU of ``mat`` or, if usable, of a recent similar matrix."""
-        if self._usable(facet):
+        if self._usable():
             return self.lu
-        return self._refresh(mat, facet)
+        return self._refresh(mat)
 
 
 def _area_coefficient(state: State, p: LEMParams, ops: Operators) -> NDArray[np.float64]:

@@ -67,7 +67,7 @@ class LEMParams:
     max_wall_time : float
         Wall-time limit of one run [s].
     dt_initial : float
-        First pseudo-time step [yr]; 0 chooses ``solver.DT0_FRACTION`` (1e-2) of the
+        First pseudo-time step [yr]; 0 chooses ``SolverPolicy.dt0_fraction`` (1e-2) of the
         relaxation time (:meth:`relaxation_time`), or dt_max when K = 0 (a linear problem).
     dt_growth : float
         Largest factor by which the pseudo-time step may grow from one step to the next, > 1.

@@ -1,87 +1,43 @@
 """Steady states of ``dh/dt = D lap(h) - K a^m S(h) + U`` (h = 0 on the edges).
 
-Three solvers share one discrete operator (``_kernels.residual``) and one convergence test,
-``max|R| <= tol * U`` on the residual ``R`` of the *unsplit* steady-state equation, evaluated
-with the routing of the state itself (``a`` and the facets recomputed from it):
+Every solver here ends on one test: ``max|R| <= tol * U`` for the residual ``R`` of the
+*unsplit* steady-state equation, evaluated with the routing of the state itself (D-infinity
+facets and areas recomputed from it; ``_kernels.residual``). Nothing else counts as converged.
 
-- ``K > 0, D > 0``: **pseudo-transient continuation** (PTC). Each step is one backward-Euler
-  step of the coupled equation, ``(I/dt - J) delta = F(h)``, with the D-infinity routing
-  recomputed from the current surface and ``J`` the sparse Jacobian of ``F`` with the routing
-  (facets and areas) frozen: the 5-point Laplacian plus the facet slope's dependence on the
-  node and its two facet nodes. ``dt`` follows switched evolution relaxation (SER,
-  ``dt_new = dt * ||F_old|| / ||F_new||``, RMS norm of the residual), but grows at least by
-  ``MIN_GROWTH`` and at most by ``dt_growth`` per step, up to ``dt_max`` (1e15 yr by default):
-  the last steps are Newton steps on the true residual.
-  Once ``dt`` is far beyond the physical time scales and the residual is small (the network has
-  settled), each step first tries the *area-coupled* Newton step, whose Jacobian also holds the
-  dependence of the areas on ``h`` through the D-infinity split (``_state.coupled_solve``); it
-  is kept if it lowers the RMS residual, otherwise the frozen-area step is taken and the coupled
-  one rested for a few steps. The coupled step turns the linear tail of the frozen-area
-  iteration into a quadratic one; it is not used earlier because its Jacobian has near-neutral
-  modes (channelisation feedback) while the network still changes, where its steps overshoot
-  and, measured, steered some runs into states they could not leave.
-  Steps are never rejected for raising the residual, only for being unusable (non-finite,
-  unroutable): the D-infinity areas jump where a node's steepest facet switches, the iteration
-  can settle onto such a switch (a ridge node with two options of equal slope to the last
-  bit), and there every step flips the node and raises the residual; rejecting those steps
-  pinned runs forever (measured: m = 1.5, CI = 100 at max|R|/U = 1e-3; m = 0.5, CI = 1e4 at
-  3e-2), accepting them lets the network move on.
-  The linear systems are solved inexactly (inexact Newton): GMRES preconditioned (from the
-  right, so that it stops on the true residual) by the LU of an earlier step, in every phase,
-  to the relative tolerance ``FORCING_FACTOR * max|R|/U`` (at most ``FORCING_MAX``); a fresh
-  LU only when that fails. Far from the steady state a step only has to point the right way,
-  and near it the tolerance tightens with the residual, which keeps the final steps Newton
-  steps.
-  The frozen-area step at large dt is not Newton but a fixed-point iteration over the
-  routing: it solves for h with the areas of the previous state. Where the channelisation
-  feedback (more area -> deeper valley -> more area) makes that map expanding, it cycles
-  instead of converging (measured: m = 0.5, CI = 100, seed 20201214, an exact 18-step cycle
-  at max|R|/U ~ 1e-2, its facet flips all between facets sharing a cardinal neighbour). So
-  when in the Newton regime the best max|R| has not halved for ``PROBE_STALL_STEPS`` steps,
-  at max|R|/U <= ``PROBE_RESIDUAL``, a *Newton probe* runs up to ``PROBE_STEPS``
-  area-coupled steps from the current state (they may raise max|R| before they converge)
-  and keeps those up to the best state only if it converges or gains a factor
-  ``PROBE_GAIN``
-  (there: 1e-2 -> 3e-9 in 4 steps); a discarded probe leaves the run exactly as it was.
-  If the Newton regime stalls near the end (max|R|/U <= 1e-3 and the best max|R| has not
-  halved in ``STALL_STEPS`` steps), dt
-  restarts at the relaxation time and grows again: such stalls sit near a fold of the
-  discrete equations (a grid-scale channelisation feedback, no root nearby), where
-  Newton-sized steps hover and physical-sized ones let the surface and network move on
-  (measured: m = 0.5, CI = 1e4, seed 1, stuck at 5e-5 for 2000 steps without, converged in
-  288 with). The slowest such case measured, m = 1.5, CI = 1e4, seed 3 (square), converged
-  in 2665 steps (20 restarts); its stall, like that of 700 x 100, m = 0.5, CI = 1e3, seed
-  20201214 at 3e-5, was left by a probe whose first step raised max|R| (both measured with
-  scipy's left-preconditioned GMRES, before :mod:`landvar.lem._krylov`; on the paths of the
-  current solver neither stalls).
-  Some stalls are not left that way: the square at m = 0.5, CI = 1e5, seed 4 stopped at the
-  step limit at max|R|/U = 4.2e-6 (measured). Its residual sat on three nodes at a channel
-  head whose neighbours have facet angles clipped to 0 or pi/4; restarted from the relaxation
-  time the surface returned to the same state, and probes descended to ~5e-6 and then jumped
-  as a facet flipped: the discrete equations have no root on either side of the switch (a
-  sliding mode of the piecewise-smooth system). After ``KICK_AFTER`` such futile restarts
-  the surface around the nodes over the tolerance gets seeded noise (a *kick*) and the run
-  goes on from there (that case: 3 kicks, converged in 896 steps). A run whose frozen-area
-  iteration *wanders* at dt_max above ``STALL_RESIDUAL`` starts once more from its initial
-  surface with tighter linear solves (``FORCING_FACTOR_WANDER``). A run that still does not
-  converge reports it (``converged = False`` and the reason).
-- ``K = 0``: the Poisson problem ``D lap(h) + U = 0`` is linear and its Jacobian exact, so the
-  same iteration is run with ``dt = dt_max`` from the first step (Newton: one step, one check).
-- ``D = 0``: ``K a^m S = U`` is solved node by node from the outlets up (receivers before
-  donors) with the routing of the previous sweep, and the sweeps are repeated with the routing
-  recomputed until the residual test passes (a fixed point of routing and elevation).
+``K > 0, D > 0``: pseudo-transient continuation (PTC), one :class:`_Attempt` at a time.
 
-Pits. The routing routes a surface with pits over its Priority-Flood filled copy. The PTC
-iteration uses the *signed* slope of the routed facet on the model elevation (see
-``_kernels``), which deposits in pits; the convergence test uses the physical slope
-``max(s, 0)``. Both residuals have the same zeros: at a pit node (no lower 8-neighbour) the
-Laplacian is >= 0 and the signed slope <= 0, so the signed ``F >= U > 0`` there; a zero of the
-signed residual therefore has no pits, is routed on itself, and every routed facet descends
-(``s > 0``), where signed and physical slopes agree.
+1. **Step.** Backward Euler on the coupled equation, ``(I/dt - J) delta = F(h)``, with ``J``
+   the sparse Jacobian of ``F`` with the routing (facets and areas) frozen and the routing
+   recomputed after the step. The linear system is solved inexactly (GMRES, right-
+   preconditioned by the LU of an earlier step, to the forcing tolerance of
+   :meth:`SolverPolicy.forcing`; a fresh LU when that fails). At large dt the step is a
+   fixed-point iteration over the routing (solve for h with the previous areas), not Newton.
+2. **dt.** Switched evolution relaxation, ``dt * ||F_old|| / ||F_new||`` (RMS), growing by at
+   least ``min_growth`` and at most ``dt_growth`` per step, up to ``dt_max``. A step is
+   rejected only if unusable (non-finite or unroutable; dt is then quartered), never for
+   raising the residual: the areas jump where a facet switches, and refusing such steps pins
+   a run on the switch.
+3. **Newton regime** (dt beyond ``newton_at`` relaxation times). Near the end each step first
+   tries the *area-coupled* Newton step (its Jacobian also holds the areas' dependence on h
+   through the facet split; ``_state.coupled_solve``), kept if it lowers the RMS residual.
+4. **Progress watch** (:class:`_Watch`: the best max|R| and when it last halved). A stalled
+   stretch triggers, in this order of residual: a *probe* (a few area-coupled Newton steps from
+   its best state, kept only if they pay off, else the run is as before); a *stall restart*
+   of dt at ``restart_dt`` (the surface moves on physically); after futile restarts a seeded
+   *kick* of the surface around the nodes over the tolerance (a sliding mode: no root on
+   either side of a facet switch); and, if the run wanders far from convergence, a *retry*:
+   a new attempt from the initial surface with tighter linear solves.
 
-Steady states at high CI are not unique: the state reached depends on the seed and on the
-path (dt policy, continuation); it is defined by its residual, and the seed and history are
-part of its provenance.
+``K = 0``: the Poisson problem is linear and its Jacobian exact: the same iteration with
+``dt = dt_max`` from the first step (one Newton step). ``D = 0``: ``K a^m S = U`` is solved node
+by node from the outlets up with the routing of the previous sweep, sweeps repeated with the
+routing recomputed until the residual test passes.
+
+Pits: the PTC steps use the *signed* slope of the routed facet (so that pits fill), the test
+the physical slope ``max(s, 0)``; a zero of the signed residual has no pits (there F >= U > 0),
+so both residuals have the same zeros. Steady states at high CI are not unique: the one reached
+depends on the seed and the path, and both are part of its provenance. Why each mechanism
+exists, with the cases that showed it, is in ``docs/solver.md``.
 """
 
 from __future__ import annotations
@@ -106,96 +62,11 @@ from landvar.lem._state import (
     system_matrix,
 )
 from landvar.lem.params import LEMParams
+from landvar.lem.policy import SolverPolicy
 from landvar.lem.result import LEMResult
 
-#: Smallest factor SER may shrink dt by in one accepted step.
-SHRINK_FLOOR = 0.1
-#: Smallest factor dt grows by per accepted step: SER alone (ratio of residuals) stalls while the
-#: uplift builds relief and the network forms, when the residual hardly changes; growing dt
-#: geometrically anyway reaches the Newton regime in ~200 steps.
-MIN_GROWTH = 1.2
-#: First dt as a fraction of LEMParams.relaxation_time() when dt_initial is 0 (auto).
-DT0_FRACTION = 1e-2
-#: Consecutive failed steps (non-finite or unroutable) after which the run stops.
-MAX_REJECTIONS = 30
-#: Area-coupled steps are tried once dt has reached this multiple of the relaxation time (or
-#: dt_max) and max|R|/U is below COUPLED_RESIDUAL: where a PTC step is a Newton step anyway and
-#: the network has nearly settled. After a coupled step that did not lower the RMS residual,
-#: COUPLED_COOLDOWN frozen-area steps follow before the next try.
-COUPLED_AT = 1e4
-COUPLED_RESIDUAL = 1e-4
-COUPLED_COOLDOWN = 5
-#: Stall restart: when, in the Newton regime (dt >= COUPLED_AT relaxation times) with
-#: max|R|/U <= STALL_RESIDUAL, the best max|R| has not halved for STALL_STEPS steps, dt restarts
-#: at RESTART_DT relaxation times. (Not at larger residuals: while the network still forms, a
-#: large domain can take ~100 Newton-regime steps per halving, and restarts there undid it:
-#: measured on 700 x 100, m = 0.5, CI = 1e3.)
-#: Such stalls sit near a fold of the frozen-network equations (a grid-scale channelisation
-#: feedback: the Jacobian is nearly singular, the Newton steps' quadratic term is as large as
-#: the residual, and no root is close); Newton-sized steps hover there, while a physical-sized
-#: step lets the surface move through and the network change.
-STALL_STEPS = 50
-STALL_RESIDUAL = 1e-3
-RESTART_DT = 1.0
-#: Kick: when KICK_AFTER stall restarts (at max|R|/U <= STALL_RESIDUAL) in a row came back
-#: to a stall no better than half the best one before, the surface within KICK_RADIUS nodes
-#: of every node over the tolerance gets seeded noise before dt restarts, of amplitude
-#: LEMParams.perturbation (the initial noise's) times KICK_GROWTH per earlier kick. Such a
-#: stall is a sliding mode (the residual pinned on a few nodes next to a facet switch, with
-#: no root on either side of it): the physical dynamics return to it after every restart,
-#: and the Newton probes cycle across the switch (measured: square, m = 0.5, CI = 1e3, seed
-#: 20201214, probes alternating 2.1e-5 / 3.6e-6 through 28 restarts and 3000 steps; with
-#: kicks it converges after 6, in 1450 steps; kicks of a fixed 1e-3 m did not free it).
-KICK_AFTER = 2
-KICK_RADIUS = 3
-KICK_GROWTH = 2.0
-KICK_STREAM = 0x6B69636B  # separates the kicks' random stream from the initial surface's
-#: Above STALL_RESIDUAL a run *wanders* when the best max|R| has not halved in WANDER_STEPS
-#: Newton-regime steps: long enough for a forming network (~100 steps per halving, above),
-#: short enough for a frozen-area iteration that wanders at dt = dt_max (measured: 700 x 100,
-#: m = 0.5, CI = 100, seed 20201214 sat at max|R|/U = 0.093 from step 290 to the step limit,
-#: 3000). A first wander starts the run again with tighter linear solves (FORCING_*); a
-#: later one restarts dt as a stall does.
-WANDER_STEPS = 200
-#: Newton probe: when, in the Newton regime at max|R|/U <= PROBE_RESIDUAL, the best max|R|
-#: has not halved for PROBE_STALL_STEPS steps, up to PROBE_STEPS area-coupled Newton steps are
-#: tried from the current state and kept only if they lower max|R| by PROBE_GAIN (or
-#: converge). The frozen-area iteration is a fixed point of the routing, not Newton, and where
-#: the channelisation feedback makes that map expanding it cycles (measured: m = 0.5, CI = 100,
-#: seed 20201214, an exact 18-step cycle at max|R|/U ~ 1e-2) while Newton with the area
-#: dependence converges quadratically from the same state (1e-2 -> 3e-9 in 4 steps).
-PROBE_STALL_STEPS = 20
-PROBE_STEPS = 8
-PROBE_GAIN = 0.1
-#: Probes only start at max|R|/U <= PROBE_RESIDUAL. Measured on 700 x 100, m = 0.5,
-#: CI = 1e3, seeds 0 and 20201214: all 18 probes that started above 0.1 (from 0.28 to 1.8)
-#: were discarded (the coupled Newton steps landed at 0.8-11), costing 1.5 s each; the kept
-#: ones started at 3e-5 to 0.024.
-PROBE_RESIDUAL = 0.1
-#: A probe stops after PROBE_PATIENCE steps without a new best max|R|, or when max|R| rises
-#: above PROBE_RISE times its value at the start.
-PROBE_PATIENCE = 2
-PROBE_RISE = 1e3
-
-#: Inexact Newton: the frozen-area step's linear system is solved to the relative tolerance
-#: FORCING_FACTOR * max|R|/U, at most FORCING_MAX (and at least LinearSolver.rtol). A step far
-#: from the steady state only needs to point the right way, and an older LU with a few GMRES
-#: iterations gives that; solving every step to 1e-6 meant a fresh LU on most steps (measured,
-#: 700 x 100, m = 0.5, CI = 100, seed 0: 252 LUs in 373 steps, 117 s; with the forcing term
-#: and LU reuse in every phase, 52 LUs in 208 steps, 33 s). A factor 0.1 was too loose once
-#: GMRES stopped on the true residual (right preconditioning, :mod:`landvar.lem._krylov`):
-#: 700 x 100, m = 0.5, CI = 100, seed 20201214 then wandered at max|R|/U ~ 0.09 for 2700
-#: steps at dt = dt_max; with 0.01 it converges in 278 steps, 12 LUs. (scipy's gmres had
-#: often solved far below its tolerance, its inner test being on the preconditioned
-#: residual.) But 0.01 throughout sent 700 x 100, m = 0.5, CI = 1e3, seed 0 through stalls
-#: (2219 steps, 260 s, against 383 steps, 49 s with 0.1): the runs are chaotic in such
-#: details, and tightening the forcing from the wandering state itself did not free it.
-#: So a run starts with 0.1, and if it wanders (no halving of max|R| in WANDER_STEPS steps
-#: at dt_max above STALL_RESIDUAL) it starts once more from its initial surface with
-#: FORCING_FACTOR_WANDER (LEMResult.retries).
-FORCING_MAX = 0.1
-FORCING_FACTOR = 0.1
-FORCING_FACTOR_WANDER = 0.01
+#: Separates the kicks' random stream from the initial surface's.
+KICK_STREAM = 0x6B69636B
 
 ProgressCallback = Callable[..., None]
 
@@ -253,10 +124,13 @@ def steady_state_residual(elevation: ArrayLike, params: LEMParams) -> NDArray[np
 
 
 class _Run:
-    """Bookkeeping shared by the solvers: histories, limits, progress."""
+    """What outlives an attempt: histories, counters, limits, progress reports."""
 
-    def __init__(self, params: LEMParams, progress: ProgressCallback | None) -> None:
+    def __init__(
+        self, params: LEMParams, progress: ProgressCallback | None, policy: SolverPolicy
+    ) -> None:
         self.params = params
+        self.policy = policy
         self.progress = progress
         self.start = time.monotonic()
         self.residuals: list[float] = []
@@ -264,21 +138,12 @@ class _Run:
         self.time = 0.0
         self.steps = 0
         self.rejected = 0
-        self.coupled_tried = 0
         self.coupled_accepted = 0
         self.restarts = 0
         self.probes = 0
         self.kicks = 0
         self.retries = 0
-        self.linear: LinearSolver | None = None
-        self.earlier_factorizations = 0  # of the linear solvers of earlier attempts
-
-    def retry(self) -> None:
-        """Start a new attempt: its pseudo-time from 0, the histories go on."""
-        self.retries += 1
-        self.time = 0.0
-        if self.linear is not None:
-            self.earlier_factorizations += self.linear.factorizations
+        self.linears: list[LinearSolver] = []  # one per attempt
 
     def record(self, state: State, dt: float) -> None:
         residual = state.max_residual / self.params.U
@@ -331,154 +196,228 @@ class _Run:
             probes=self.probes,
             kicks=self.kicks,
             retries=self.retries,
-            factorizations=self.earlier_factorizations
-            + (self.linear.factorizations if self.linear is not None else 0),
+            factorizations=sum(linear.factorizations for linear in self.linears),
         )
+
+
+class _Watch:
+    """Progress of max|R|: the best value and the step at which it last halved.
+
+    ``see(value, step, hold=True)`` counts as progress whatever the value (used outside the
+    Newton regime, where stalls are not judged).
+    """
+
+    def __init__(self, value: float, step: int) -> None:
+        self.best = value
+        self.since = step
+
+    def see(self, value: float, step: int, hold: bool = False) -> bool:
+        """Record ``value`` at ``step``; True if it is progress (the best halved, or ``hold``)."""
+        if hold or value <= 0.5 * self.best:
+            self.best = min(self.best, value)
+            self.since = step
+            return True
+        return False
+
+    def idle(self, step: int) -> int:
+        """Steps since the last progress."""
+        return step - self.since
+
+
+#: What ends an attempt's iteration.
+_CONVERGED, _STOPPED, _WANDERING = "converged", "stopped", "wandering"
+
+
+class _Attempt:
+    """One PTC iteration from the initial surface; constructing it is its reset.
+
+    ``iterate()`` runs it until it converges, must stop (limits, repeated unusable steps), or
+    wanders while the run may still retry; ``state`` and ``reason`` then say where and why.
+    """
+
+    def __init__(self, run: _Run, ops: Operators, h0: NDArray[np.float64], forcing: float):
+        p, pol = run.params, run.policy
+        self.run, self.p, self.pol, self.ops = run, p, pol, ops
+        self.forcing = forcing
+        if p.dt_initial > 0:
+            self.dt = p.dt_initial
+        elif p.K == 0:
+            self.dt = p.dt_max  # linear problem, exact Jacobian: Newton from the start
+        else:
+            self.dt = min(pol.dt0_fraction * p.relaxation_time(), p.dt_max)
+        self.newton_dt = min(pol.newton_at * p.relaxation_time(), p.dt_max)
+        self.state = evaluate(h0, p, ops, strict=True)
+        self.linear = LinearSolver()
+        run.linears.append(self.linear)
+        self.rejections = 0
+        self.cooldown = 0  # frozen-area steps before the next coupled try
+        value = self.state.max_residual
+        self.stall = _Watch(value, run.steps)  # stall restarts, wandering
+        self.probe_watch = _Watch(value, run.steps)
+        self.window = self.state  # best state since the probe watch last progressed
+        self.restart_best, self.futile = math.inf, 0  # restarts that came back no better
+        self.reason = ""
+
+    @property
+    def converged(self) -> bool:
+        return self.state.max_residual <= self.p.tol * self.p.U
+
+    def iterate(self) -> str:
+        run = self.run
+        while True:
+            reason = run.limit_reason()
+            if reason:
+                return self._end(_STOPPED, reason)
+            new = self._step()
+            if new is None:
+                run.rejected += 1
+                self.rejections += 1
+                if self.rejections >= self.pol.max_rejections:
+                    reason = (
+                        f"{self.pol.max_rejections} consecutive failed steps at dt={self.dt:.3g} yr"
+                    )
+                    return self._end(_STOPPED, reason)
+                self.dt *= 0.25
+                continue
+            self._accept(new)
+            if self.converged:
+                return self._end(_CONVERGED, f"max|R|/U <= tol={self.p.tol:g}")
+            newton = self.dt >= self.newton_dt
+            self._probe_if_stalled(newton)
+            if self.converged:
+                return self._end(_CONVERGED, f"max|R|/U <= tol={self.p.tol:g}")
+            if self._stalled(newton) == _WANDERING:
+                return self._end(_WANDERING, "wandering")
+
+    def _end(self, outcome: str, reason: str) -> str:
+        self.reason = reason
+        return outcome
+
+    def _step(self) -> State | None:
+        """The next state: the area-coupled step if due and it pays, else the frozen-area one."""
+        p, pol, ops, state = self.p, self.pol, self.ops, self.state
+        mat = system_matrix(state, p, ops, 1.0 / self.dt)
+        rhs = state.f_signed[ops.interior]
+        coupled_due = (
+            p.K > 0
+            and self.dt >= self.newton_dt
+            and self.cooldown == 0
+            and state.max_residual <= pol.coupled_residual * p.U
+        )
+        if coupled_due:
+            lu = self.linear.preconditioner(mat)
+            new = _trial(state, coupled_solve(state, p, ops, mat, lu, rhs)[0], p, ops)
+            if new is not None and new.rms_signed < state.rms_signed:
+                self.run.coupled_accepted += 1
+                return new
+            self.cooldown = pol.coupled_cooldown
+        else:
+            self.cooldown = max(self.cooldown - 1, 0)
+        eta = pol.forcing(state.max_residual / p.U, self.linear.rtol, self.forcing)
+        return _trial(state, self.linear.solve(mat, rhs, eta), p, ops)
+
+    def _accept(self, new: State) -> None:
+        p = self.p
+        self.rejections = 0
+        self.run.time += self.dt
+        old = self.state
+        ratio = old.rms_signed / new.rms_signed if new.rms_signed > 0 else p.dt_growth
+        self.state = new
+        self.run.record(new, self.dt)
+        growth = min(max(ratio, self.pol.min_growth), p.dt_growth)
+        self.dt = min(self.dt * growth, p.dt_max)
+
+    def _probe_if_stalled(self, newton: bool) -> None:
+        """Probe from the best state of a stalled Newton-regime stretch (in a cycle the
+        current state may be its worst phase)."""
+        p, pol, run = self.p, self.pol, self.run
+        value = self.state.max_residual
+        if value < self.window.max_residual:
+            self.window = self.state
+        if self.probe_watch.see(value, run.steps, hold=not newton):
+            self.window = self.state
+            return
+        if not (
+            p.K > 0
+            and self.probe_watch.idle(run.steps) >= pol.probe_stall_steps
+            and self.window.max_residual <= pol.probe_residual * p.U
+        ):
+            return
+        self.probe_watch.since = run.steps
+        probed = _probe(self.window, p, self.ops, self.linear, self.dt, run)
+        self.window = self.state
+        if probed is not None:
+            self.state = probed
+            self.probe_watch.best = min(self.probe_watch.best, probed.max_residual)
+
+    def _stalled(self, newton: bool) -> str | None:
+        """Restart dt (and kick) after a stall; report wandering if the run may retry."""
+        p, pol, run = self.p, self.pol, self.run
+        value = self.state.max_residual
+        endgame = newton and value <= pol.stall_residual * p.U
+        patience = pol.stall_steps if endgame else pol.wander_steps
+        if self.stall.see(value, run.steps, hold=not newton):
+            return None
+        if self.stall.idle(run.steps) < patience:
+            return None
+        if not endgame and run.retries < pol.retries:
+            return _WANDERING
+        run.restarts += 1
+        if endgame:  # did the restarts come back to a stall no better than before?
+            self.futile = self.futile + 1 if value > 0.5 * self.restart_best else 0
+            self.restart_best = min(self.restart_best, value)
+            if self.futile >= pol.kick_after:
+                kicked = _kick(self.state, p, self.ops, run.kicks, pol)
+                if kicked is not None:
+                    self.state, self.futile = kicked, 0
+                    run.kicks += 1
+        log.debug("stalled at max|R|/U=%.3g: dt restarts", self.state.max_residual / p.U)
+        self.dt = min(pol.restart_dt * p.relaxation_time(), self.dt)
+        self.stall = _Watch(self.state.max_residual, run.steps)
+        return None
 
 
 def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResult:
-    p = params
+    p, pol = params, run.policy
     ops = Operators.build(p.grid)
-    inside = ops.interior
     method = "newton" if p.K == 0 else "ptc"
-    if p.dt_initial > 0:
-        dt0 = p.dt_initial
-    elif p.K == 0:
-        dt0 = p.dt_max  # linear problem, exact Jacobian: Newton from the start
-    else:
-        dt0 = min(DT0_FRACTION * p.relaxation_time(), p.dt_max)
-    dt = dt0
-    state = evaluate(h0, p, ops, strict=True)
-    tol_abs = p.tol * p.U
-    if state.max_residual <= tol_abs:
-        return run.result(state, True, "initial state already satisfies the tolerance", method)
-    rejections = 0
-    cooldown = 0
-    linear = run.linear = LinearSolver()
-    coupled_dt = min(COUPLED_AT * p.relaxation_time(), p.dt_max)
-    best, best_step = state.max_residual, 0
-    probe_best, probe_step = state.max_residual, 0
-    window = state  # the best state since the probe count last started
-    restart_best, futile = math.inf, 0
-    forcing = FORCING_FACTOR
-    while True:
-        reason = run.limit_reason()
-        if reason:
-            return run.result(state, False, reason, method)
-        mat = system_matrix(state, p, ops, 1.0 / dt)
-        rhs = state.f_signed[inside]
-        facet = state.routing.facet
-        new = None
-        use_coupled = (
-            p.K > 0
-            and dt >= coupled_dt
-            and cooldown == 0
-            and state.max_residual <= COUPLED_RESIDUAL * p.U
+    attempt = _Attempt(run, ops, h0, pol.forcing_factor)
+    if attempt.converged:
+        return run.result(
+            attempt.state, True, "initial state already satisfies the tolerance", method
         )
-        if use_coupled:
-            run.coupled_tried += 1
-            lu = linear.preconditioner(mat, facet)
-            new = _trial(state, coupled_solve(state, p, ops, mat, lu, rhs)[0], p, ops)
-            if new is None or not (new.rms_signed < state.rms_signed):
-                new = None
-                cooldown = COUPLED_COOLDOWN
-            else:
-                run.coupled_accepted += 1
-        else:
-            cooldown = max(cooldown - 1, 0)
-        if new is None:
-            eta = _forcing(state.max_residual / p.U, linear.rtol, forcing)
-            new = _trial(state, linear.solve(mat, rhs, facet, eta), p, ops)
-        if new is None:
-            run.rejected += 1
-            rejections += 1
-            if rejections >= MAX_REJECTIONS:
-                reason = f"{MAX_REJECTIONS} consecutive failed steps at dt={dt:.3g} yr"
-                return run.result(state, False, reason, method)
-            dt *= 0.25
-            continue
-        rejections = 0
-        run.time += dt
-        ratio = state.rms_signed / new.rms_signed if new.rms_signed > 0 else p.dt_growth
-        state = new
-        run.record(state, dt)
-        if state.max_residual <= tol_abs:
-            return run.result(state, True, f"max|R|/U <= tol={p.tol:g}", method)
-        dt = min(dt * min(max(ratio, SHRINK_FLOOR, MIN_GROWTH), p.dt_growth), p.dt_max)
-        newton = dt >= coupled_dt
-        if state.max_residual < window.max_residual:
-            window = state
-        if state.max_residual <= 0.5 * probe_best or not newton:
-            probe_best, probe_step = min(probe_best, state.max_residual), run.steps
-            window = state
-        elif (
-            p.K > 0
-            and run.steps - probe_step >= PROBE_STALL_STEPS
-            and window.max_residual <= PROBE_RESIDUAL * p.U
-        ):
-            # from the best state of the stalled stretch: in a cycle the current state may
-            # be its worst phase
-            probe_step = run.steps
-            probed = _probe(window, p, ops, linear, dt, run)
-            window = state
-            if probed is not None:
-                state = probed
-                if state.max_residual <= tol_abs:
-                    return run.result(state, True, f"max|R|/U <= tol={p.tol:g}", method)
-                probe_best = min(probe_best, state.max_residual)
-        endgame = newton and state.max_residual <= STALL_RESIDUAL * p.U
-        patience = STALL_STEPS if endgame else WANDER_STEPS
-        if state.max_residual <= 0.5 * best or not newton:
-            best, best_step = min(best, state.max_residual), run.steps
-        elif run.steps - best_step >= patience:
-            if not endgame and forcing > FORCING_FACTOR_WANDER:
-                # wandering at dt_max: start again from the initial surface, with the steps
-                # solved more tightly (see FORCING_FACTOR_WANDER)
-                log.info(
-                    "wandering at max|R|/U=%.3g after %d steps: starting again from the "
-                    "initial surface with forcing factor %g",
-                    state.max_residual / p.U, run.steps, FORCING_FACTOR_WANDER,
-                )  # fmt: skip
-                run.retry()
-                forcing = FORCING_FACTOR_WANDER
-                state = evaluate(h0, p, ops, strict=True)
-                dt, rejections, cooldown = dt0, 0, 0
-                linear = run.linear = LinearSolver()
-                best = probe_best = state.max_residual
-                best_step = probe_step = run.steps
-                window = state
-                restart_best, futile = math.inf, 0
-                continue
-            run.restarts += 1
-            if endgame:  # did the restarts come back to a stall no better than before?
-                futile = futile + 1 if state.max_residual > 0.5 * restart_best else 0
-                restart_best = min(restart_best, state.max_residual)
-            if endgame and futile >= KICK_AFTER:
-                kicked = _kick(state, p, ops, run.kicks)
-                if kicked is not None:
-                    state, futile = kicked, 0
-                    run.kicks += 1
-            log.debug("stalled at max|R|/U=%.3g: dt restarts", state.max_residual / p.U)
-            dt = min(RESTART_DT * p.relaxation_time(), dt)
-            best, best_step = state.max_residual, run.steps
+    while True:
+        outcome = attempt.iterate()
+        if outcome != _WANDERING:
+            return run.result(attempt.state, outcome == _CONVERGED, attempt.reason, method)
+        log.info(
+            "wandering at max|R|/U=%.3g after %d steps: starting again from the initial "
+            "surface with forcing factor %g",
+            attempt.state.max_residual / p.U, run.steps, pol.forcing_factor_wander,
+        )  # fmt: skip
+        run.retries += 1
+        run.time = 0.0
+        attempt = _Attempt(run, ops, h0, pol.forcing_factor_wander)
 
 
-def _kick(state: State, p: LEMParams, ops: Operators, index: int) -> State | None:
+def _kick(
+    state: State, p: LEMParams, ops: Operators, index: int, policy: SolverPolicy
+) -> State | None:
     """``state`` with seeded noise added around the nodes whose residual exceeds the tolerance
-    (within KICK_RADIUS nodes, Chebyshev distance), or None if unusable.
+    (within ``policy.kick_radius`` nodes, Chebyshev distance), or None if unusable.
 
-    The noise is uniform in [0, ``p.perturbation * KICK_GROWTH**index``) [m] and comes from
-    ``default_rng((p.seed, KICK_STREAM, index))``: the same run kicks the same way, and a kick
-    is part of the state's history like the initial noise.
+    The noise is uniform in [0, ``p.perturbation * policy.kick_growth**index``) [m] and comes
+    from ``default_rng((p.seed, KICK_STREAM, index))``: the same run kicks the same way, and a
+    kick is part of the state's history like the initial noise.
     """
     grid = p.grid
     bad = (np.abs(state.f) > p.tol * p.U).reshape(grid.shape)
-    width = 2 * KICK_RADIUS + 1
+    width = 2 * policy.kick_radius + 1
     near = binary_dilation(bad, structure=np.ones((width, width), dtype=bool))
     near &= ~grid.is_outlet
     rng = np.random.default_rng((p.seed, KICK_STREAM, index))
     h = state.h.copy()
-    noise = p.perturbation * KICK_GROWTH**index * rng.random(grid.size)
+    noise = p.perturbation * policy.kick_growth**index * rng.random(grid.size)
     flat = near.ravel()
     h[flat] += noise[flat]
     log.debug(
@@ -487,40 +426,30 @@ def _kick(state: State, p: LEMParams, ops: Operators, index: int) -> State | Non
     return evaluate(h, p, ops)
 
 
-def _forcing(residual: float, floor: float, factor: float = FORCING_FACTOR) -> float:
-    """Relative tolerance of the linear solve of a frozen-area step at max|R|/U = ``residual``.
-
-    An inexact-Newton forcing term: ``factor * residual``, between ``floor`` and
-    ``FORCING_MAX``.
-    """
-    return min(FORCING_MAX, max(floor, factor * residual))
-
-
 def _probe(
     state: State, p: LEMParams, ops: Operators, linear: LinearSolver, dt: float, run: _Run
 ) -> State | None:
-    """Up to PROBE_STEPS area-coupled Newton steps from ``state``, kept only if they pay off.
+    """Up to ``probe_steps`` area-coupled Newton steps from ``state``, kept only if they pay.
 
-    The steps need not lower the residual one by one: out of a stalled state the first Newton
-    step often raises max|R| a hundredfold (a facet flips) and the next ones converge
-    quadratically (measured: 700 x 100, m = 0.5, CI = 1e3, stalled at 3e-5: 2.8e-3, 3.9e-6,
-    2.2e-10, 1.5e-14). The probe stops at an unusable step, after PROBE_PATIENCE steps without
-    a new best max|R|, or when max|R| exceeds PROBE_RISE times its value at the start. The
-    steps up to the best state are kept (and recorded as steps of the run) if that state
-    reaches the tolerance or lowers max|R| by PROBE_GAIN; else the run goes on from ``state``
-    as if the probe never happened: a probe cannot leave the run worse off.
+    The steps need not lower the residual one by one (out of a stall the first often raises
+    max|R| a hundredfold as a facet flips, and the next converge quadratically). The probe stops
+    at an unusable step, after ``probe_patience`` steps without a new best, or above
+    ``probe_rise`` times the start. The steps up to the best state are kept (and recorded as
+    steps of the run) if it reaches the tolerance or gains ``probe_gain``; otherwise the run,
+    LU included, is exactly as if the probe never happened.
     """
+    pol = run.policy
     trail = []
     current = state
     best, best_at, idle = state.max_residual, 0, 0
-    saved = (linear.lu, linear.facet, linear.age)  # restored if the probe is discarded
+    saved = (linear.lu, linear.age)  # restored if the probe is discarded
     tol_abs = p.tol * p.U
-    for _ in range(PROBE_STEPS):
+    for _ in range(pol.probe_steps):
         mat = system_matrix(current, p, ops, 1.0 / dt)
-        lu = linear.preconditioner(mat, current.routing.facet)
+        lu = linear.preconditioner(mat)
         rhs = current.f_signed[ops.interior]
         new = _trial(current, coupled_solve(current, p, ops, mat, lu, rhs)[0], p, ops)
-        if new is None or new.max_residual > PROBE_RISE * state.max_residual:
+        if new is None or new.max_residual > pol.probe_rise * state.max_residual:
             break
         trail.append(new)
         current = new
@@ -528,12 +457,12 @@ def _probe(
             best, best_at, idle = new.max_residual, len(trail), 0
         else:
             idle += 1
-        if best <= tol_abs or idle >= PROBE_PATIENCE:
+        if best <= tol_abs or idle >= pol.probe_patience:
             break
     run.probes += 1
-    if not best_at or not (best <= tol_abs or best <= PROBE_GAIN * state.max_residual):
+    if not best_at or not (best <= tol_abs or best <= pol.probe_gain * state.max_residual):
         log.debug("probe from max|R|/U=%.3g discarded", state.max_residual / p.U)
-        linear.lu, linear.facet, linear.age = saved
+        linear.lu, linear.age = saved
         return None
     trail = trail[:best_at]
     log.debug(
@@ -589,6 +518,7 @@ def solve_steady_state(
     initial: ArrayLike | None = None,
     progress: ProgressCallback | None = None,
     initial_grid: RasterGrid | None = None,
+    policy: SolverPolicy | None = None,
 ) -> LEMResult:
     """Steady state of the LEM on ``params.grid``; see the module docstring for the method.
 
@@ -608,6 +538,8 @@ def solve_steady_state(
         steady state of a coarser grid over the same domain). ``initial`` is interpolated
         bilinearly to ``params.grid`` (:func:`landvar.grid.interpolate_bilinear`) before the
         solve.
+    policy : SolverPolicy, optional
+        The PTC's control constants (default: ``SolverPolicy()``).
 
     Returns
     -------
@@ -617,8 +549,12 @@ def solve_steady_state(
     """
     if not isinstance(params, LEMParams):
         raise ValueError(f"params must be a LEMParams, got {type(params).__name__}")
+    if policy is None:
+        policy = SolverPolicy()
+    elif not isinstance(policy, SolverPolicy):
+        raise ValueError(f"policy must be a SolverPolicy, got {type(policy).__name__}")
     h0 = _initial(params, initial, initial_grid)
-    run = _Run(params, progress)
+    run = _Run(params, progress, policy)
     if params.D == 0:
         return _solve_d0(params, h0, run)
     return _solve_ptc(params, h0, run)
