@@ -35,6 +35,8 @@ converged sizes; ``--sequence`` starts each size from the previous one's steady 
 
 ``--png`` renders the 15 square steady states of the first seed as hillshades (rows m,
 columns CI). Every run may take up to 3000 steps (the pipeline's default limit).
+``--hard`` runs the cases that shaped the solver (``HARD_CASES``, with the behaviour expected of
+each; use ``--max-wall`` to bound the fine-grid ones).
 ``--policy FIELD=VALUE ...`` runs with a changed :class:`landvar.lem.SolverPolicy` (e.g.
 ``--policy coupled_residual=0`` never tries the in-loop coupled step): how a mechanism of the
 solver is measured to matter.
@@ -60,6 +62,23 @@ D, U = 0.005, 0.01
 SQUARE_M = (0.5, 1.0, 1.5)
 SQUARE_CI = (10.0, 1e2, 1e3, 1e4, 1e5)
 STRIPE_CI = (10.0, 1e2, 1e3)
+
+#: Cases that made the solver what it is (docs/solver.md, "Why each mechanism exists"), each with
+#: the behaviour expected of it (whether it converges) and why it is on the list (the mechanism it
+#: needed when it was found; paths are chaotic, so today's run may not need it any more).
+#: ``--hard`` runs them and prints what they did.
+HARD_CASES = [
+    # (name, nx, ny, dx, m, CI, seed, converges, why listed)
+    ("square-kicks", 101, 101, 1.0, 0.5, 1e3, 20201214, True, "sliding mode: kicks"),
+    ("square-probe", 101, 101, 1.0, 0.5, 1e4, 2, True, "frozen-area map wanders: probes"),
+    ("square-stall", 101, 101, 1.0, 0.5, 1e4, 1, True, "stall at 5e-5: restarts"),
+    ("square-kicks-ci1e5", 101, 101, 1.0, 0.5, 1e5, 4, True, "sliding mode: kicks"),
+    ("square-slow-m1.5", 101, 101, 1.0, 1.5, 1e4, 3, True, "2665 steps, 20 restarts"),
+    ("stripe-wander", 701, 101, 1.0, 0.5, 1e2, 20201214, True, "wanders at 0.09: retry"),
+    ("stripe-pipeline", 701, 101, 1.0, 0.5, 1e3, 20201214, True, "pipeline's slowest job"),
+    ("square401-m1.5", 401, 401, 0.25, 1.5, 1e3, 1, True, "fine grid that converges"),
+    ("square401-m0.5", 401, 401, 0.25, 0.5, 1e3, 1, False, "issue 14: wanders"),
+]
 
 
 def ring(array: np.ndarray, inset: int) -> np.ndarray:
@@ -148,6 +167,32 @@ def run_case(
         heads=heads(r.specific_catchment_area, r.routing, p.length),
     )
     return row, r
+
+
+def hard(args: argparse.Namespace, policy: SolverPolicy) -> None:
+    """Run HARD_CASES; print each one's counters and whether it behaved as expected."""
+    print(
+        f"{'case':>20} {'wall s':>7} {'steps':>6} {'coupled':>7} {'probes':>6} {'restarts':>8} "
+        f"{'kicks':>5} {'retries':>7} {'max|R|/U':>9} {'conv':>5} {'expected':>8} "
+        f"{'as expected':>11}  why listed"
+    )
+    unexpected = []
+    for name, nx, ny, dx, m, ci, seed, converges, why in HARD_CASES:
+        row, r = run_case(
+            nx, ny, m, ci, seed, dx=dx, max_steps=args.max_steps, max_wall_time=args.max_wall,
+            policy=policy,
+        )  # fmt: skip
+        ok = r.converged == converges
+        if not ok:
+            unexpected.append(name)
+        print(
+            f"{name:>20} {row['wall']:>7.1f} {row['steps']:>6d} {row['coupled']:>7d} "
+            f"{row['probes']:>6d} {row['restarts']:>8d} {row['kicks']:>5d} {row['retries']:>7d} "
+            f"{row['residual']:>9.2e} {str(r.converged):>5} {str(converges):>8} {str(ok):>11}"
+            f"  {why}",
+            flush=True,
+        )
+    print(f"not as expected: {len(unexpected)}" + "".join(f"\n  {u}" for u in unexpected))
 
 
 def policy_from(pairs: list[str]) -> SolverPolicy:
@@ -299,6 +344,10 @@ def main() -> None:
         "--policy", nargs="+", default=[], metavar="FIELD=VALUE",
         help="solver policy fields to change (landvar.lem.SolverPolicy), e.g. kick_after=1",
     )  # fmt: skip
+    parser.add_argument(
+        "--hard", action="store_true",
+        help="run the solver's hard cases (HARD_CASES) and compare with their expected behaviour",
+    )  # fmt: skip
     args = parser.parse_args()
     policy = policy_from(args.policy)
     if policy != SolverPolicy():
@@ -306,6 +355,9 @@ def main() -> None:
 
     solve_steady_state(LEMParams.from_ci(100.0, nx=15, ny=15, dx=1.0, m=0.5, D=D, U=U))  # JIT
     print(f"load average at start: {os.getloadavg()[0]:.2f} (1 min), {os.cpu_count()} cores")
+    if args.hard:
+        hard(args, policy)
+        return
     if args.scaling:
         failed = scaling(args, policy)
         print(f"not converged: {len(failed)}" + "".join(f"\n  {f}" for f in failed))
