@@ -203,7 +203,12 @@ def policy_from(pairs: list[str]) -> SolverPolicy:
         name, sep, value = pair.partition("=")
         if not sep or not hasattr(defaults, name):
             raise SystemExit(f"--policy {pair!r}: expected FIELD=VALUE with a SolverPolicy field")
-        changes[name] = type(getattr(defaults, name))(float(value))
+        number = float(value)
+        if isinstance(getattr(defaults, name), int):
+            if not number.is_integer():
+                raise SystemExit(f"--policy {pair!r}: {name} is a count, give an integer")
+            number = int(number)
+        changes[name] = number
     return dataclasses.replace(defaults, **changes)
 
 

@@ -42,8 +42,9 @@ from landvar.lem._state import (  # noqa: E402
 D, U, SIDE = 0.005, 0.01, 100.0
 
 
-def frozen_area_map_eigenvalues(h: np.ndarray, p: LEMParams, k: int) -> np.ndarray:
-    """The ``k`` eigenvalues of largest modulus of T = I - J_h^-1 J at the surface ``h``."""
+def frozen_area_map_eigenvalues(h: np.ndarray, p: LEMParams, k: int) -> tuple[np.ndarray, float]:
+    """The ``k`` eigenvalues of largest modulus of T = I - J_h^-1 J at the surface ``h``, and
+    max|R|/U of ``h`` (routed on itself)."""
     ops = Operators.build(p.grid)
     state = evaluate(h.ravel().copy(), p, ops, strict=True)
     mat = system_matrix(state, p, ops, 0.0)  # -J_h
@@ -54,7 +55,7 @@ def frozen_area_map_eigenvalues(h: np.ndarray, p: LEMParams, k: int) -> np.ndarr
         mat.shape, matvec=lambda v: v - lu.solve(coupled.matvec(v)), dtype=np.float64
     )
     vals = eigs(op, k=k, which="LM", return_eigenvectors=False, maxiter=5000, tol=1e-8)
-    return vals[np.argsort(-np.abs(vals))]
+    return vals[np.argsort(-np.abs(vals))], state.max_residual / p.U
 
 
 def main() -> None:
@@ -83,11 +84,10 @@ def main() -> None:
             if not r.converged:
                 print(f"{n:>5} not converged after {time.perf_counter() - start:.0f} s")
                 continue
-        residual = float(np.abs(evaluate(h.ravel().copy(), p, Operators.build(p.grid)).f).max())
-        mu = frozen_area_map_eigenvalues(h, p, args.k)
+        mu, residual = frozen_area_map_eigenvalues(h, p, args.k)
         print(
             f"{n:>5} {p.grid.dx:>6.3g} {args.m:>4g} {args.ci:>7g} {steps:>6d} "
-            f"{residual / U:>9.2e}  " + " ".join(f"{abs(v):.4f}" for v in mu),
+            f"{residual:>9.2e}  " + " ".join(f"{abs(v):.4f}" for v in mu),
             flush=True,
         )
 
