@@ -196,7 +196,7 @@ def hard(args: argparse.Namespace, policy: SolverPolicy) -> None:
 
 
 def policy_from(pairs: list[str]) -> SolverPolicy:
-    """SolverPolicy() with the ``FIELD=VALUE`` changes of ``pairs`` (each as its default's type)."""
+    """SolverPolicy() with the ``FIELD=VALUE`` changes of ``pairs`` (integral values as ints)."""
     defaults = SolverPolicy()
     changes = {}
     for pair in pairs:
@@ -204,12 +204,11 @@ def policy_from(pairs: list[str]) -> SolverPolicy:
         if not sep or not hasattr(defaults, name):
             raise SystemExit(f"--policy {pair!r}: expected FIELD=VALUE with a SolverPolicy field")
         number = float(value)
-        if isinstance(getattr(defaults, name), int):
-            if not number.is_integer():
-                raise SystemExit(f"--policy {pair!r}: {name} is a count, give an integer")
-            number = int(number)
-        changes[name] = number
-    return dataclasses.replace(defaults, **changes)
+        changes[name] = int(number) if number.is_integer() else number
+    try:
+        return dataclasses.replace(defaults, **changes)
+    except ValueError as exc:
+        raise SystemExit(f"--policy: {exc}") from None
 
 
 def header() -> str:

@@ -417,7 +417,13 @@ def test_dataset_round_trip(tmp_path):
 
 @pytest.mark.parametrize(
     "field, value",
-    [("min_growth", 0.9), ("stall_steps", -1), ("probe_gain", float("nan")), ("retries", True)],
+    [
+        ("min_growth", 0.9),
+        ("stall_steps", -1),
+        ("probe_gain", float("nan")),
+        ("retries", True),
+        ("kick_after", 1.5),
+    ],
 )
 def test_a_bad_policy_is_refused_with_its_field_named(field, value):
     with pytest.raises(ValueError, match=f"SolverPolicy.{field}"):

@@ -72,6 +72,8 @@ class SolverPolicy:
             value = getattr(self, f.name)
             if isinstance(value, bool) or not isinstance(value, int | float):
                 raise ValueError(f"SolverPolicy.{f.name} must be a number, got {value!r}")
+            if f.type == "int" and not isinstance(value, int):
+                raise ValueError(f"SolverPolicy.{f.name} is a count, got {value!r}")
             if not value >= 0:
                 raise ValueError(f"SolverPolicy.{f.name} must be >= 0, got {value!r}")
         if self.min_growth < 1.0:
