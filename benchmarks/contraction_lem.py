@@ -1,4 +1,4 @@
-"""Is a steady state an attracting fixed point of the solver's large-dt (frozen-area) iteration?
+"""Is a steady state an attracting fixed point of the solver's large-dt iteration, and is it stable?
 
 At large dt a PTC step solves for h with the areas of the previous state, a fixed-point map over
 the routing. Linearised at a steady state with the facets fixed it is
@@ -10,9 +10,18 @@ The script solves the case (or loads a state from ``--state``, a ``.npy`` of sha
 checks its residual and prints the ``--k`` eigenvalues of T of largest modulus (ARPACK, each
 product one LU solve and one area accumulation).
 
+``--shifts s1 s2 ...`` also prints, for each shift sigma = s / t_r (t_r =
+``LEMParams.relaxation_time``), the ``--k`` eigenvalues of the area-coupled Jacobian ``J``
+nearest sigma, times t_r (shift-invert Arnoldi; ``sigma I - J`` is the augmented sparse matrix
+``_state.coupled_matrix``, factorised by SuperLU with partial pivoting). An eigenvalue with
+positive real part means a linearly unstable steady state (the facets held fixed, as in the
+solver's Newton steps). Eigenvalues far from every shift are not seen, so a list with none
+positive is evidence of stability up to about the largest shift, not a proof.
+
 Usage::
 
     python benchmarks/contraction_lem.py --n 101 201 --m 0.5 --ci 1e3 --seed 1
+    python benchmarks/contraction_lem.py --n 201 --m 0.5 --ci 1e3 --shifts 0 10 300
 
 The domain is the paper's 100 m square (dx = 100/(n - 1) m), D = 0.005 m^2/yr, U = 0.01 m/yr.
 """
@@ -28,11 +37,13 @@ import argparse  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
-from scipy.sparse.linalg import LinearOperator, eigs  # noqa: E402
+from scipy.sparse.linalg import LinearOperator, eigs, splu  # noqa: E402
 
 from landvar.lem import LEMParams, solve_steady_state  # noqa: E402
 from landvar.lem._state import (  # noqa: E402
     Operators,
+    State,
+    coupled_matrix,
     coupled_operator,
     evaluate,
     factorize,
@@ -42,11 +53,8 @@ from landvar.lem._state import (  # noqa: E402
 D, U, SIDE = 0.005, 0.01, 100.0
 
 
-def frozen_area_map_eigenvalues(h: np.ndarray, p: LEMParams, k: int) -> tuple[np.ndarray, float]:
-    """The ``k`` eigenvalues of largest modulus of T = I - J_h^-1 J at the surface ``h``, and
-    max|R|/U of ``h`` (routed on itself)."""
-    ops = Operators.build(p.grid)
-    state = evaluate(h.ravel().copy(), p, ops, strict=True)
+def frozen_area_map_eigenvalues(state: State, p: LEMParams, ops: Operators, k: int) -> np.ndarray:
+    """The ``k`` eigenvalues of largest modulus of T = I - J_h^-1 J at ``state``."""
     mat = system_matrix(state, p, ops, 0.0)  # -J_h
     lu = factorize(mat)
     coupled = coupled_operator(state, p, ops, mat)  # -J
@@ -55,7 +63,26 @@ def frozen_area_map_eigenvalues(h: np.ndarray, p: LEMParams, k: int) -> tuple[np
         mat.shape, matvec=lambda v: v - lu.solve(coupled.matvec(v)), dtype=np.float64
     )
     vals = eigs(op, k=k, which="LM", return_eigenvectors=False, maxiter=5000, tol=1e-8)
-    return vals[np.argsort(-np.abs(vals))], state.max_residual / p.U
+    return vals[np.argsort(-np.abs(vals))]
+
+
+def jacobian_eigenvalues_near(
+    state: State, p: LEMParams, ops: Operators, sigma: float, k: int
+) -> np.ndarray:
+    """The ``k`` eigenvalues of the area-coupled Jacobian J nearest ``sigma`` [1/yr], largest
+    real part first: eigenvalues theta of (sigma I - J)^-1 give lambda = sigma - 1/theta."""
+    mat = system_matrix(state, p, ops, sigma)  # sigma I - J_h
+    lu = splu(coupled_matrix(state, p, ops, mat), permc_spec="COLAMD")  # sigma I - J, augmented
+    n = ops.n
+    pad = np.zeros(ops.grid.size)  # the area unknowns' right-hand side
+
+    def inverse(x):
+        return lu.solve(np.concatenate([np.ravel(x), pad]))[:n]
+
+    op = LinearOperator((n, n), matvec=inverse, dtype=np.float64)
+    theta = eigs(op, k=k, which="LM", return_eigenvectors=False, maxiter=5000, tol=1e-8)
+    lam = sigma - 1.0 / theta
+    return lam[np.argsort(-lam.real)]
 
 
 def main() -> None:
@@ -66,6 +93,10 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=1)
     parser.add_argument("--k", type=int, default=4, help="eigenvalues to print")
     parser.add_argument("--state", default=None, help=".npy steady state (one --n only)")
+    parser.add_argument(
+        "--shifts", type=float, nargs="*", default=[],
+        help="also eigenvalues of J nearest these shifts [1/relaxation time]",
+    )  # fmt: skip
     args = parser.parse_args()
     if args.state and len(args.n) != 1:
         parser.error("--state needs exactly one --n")
@@ -84,12 +115,22 @@ def main() -> None:
             if not r.converged:
                 print(f"{n:>5} not converged after {time.perf_counter() - start:.0f} s")
                 continue
-        mu, residual = frozen_area_map_eigenvalues(h, p, args.k)
+        ops = Operators.build(p.grid)
+        state = evaluate(h.ravel().copy(), p, ops, strict=True)
+        mu = frozen_area_map_eigenvalues(state, p, ops, args.k)
         print(
             f"{n:>5} {p.grid.dx:>6.3g} {args.m:>4g} {args.ci:>7g} {steps:>6d} "
-            f"{residual:>9.2e}  " + " ".join(f"{abs(v):.4f}" for v in mu),
+            f"{state.max_residual / U:>9.2e}  " + " ".join(f"{abs(v):.4f}" for v in mu),
             flush=True,
         )
+        t_r = p.relaxation_time()
+        for shift in args.shifts:
+            lam = jacobian_eigenvalues_near(state, p, ops, shift / t_r, args.k) * t_r
+            print(
+                f"      eigenvalues of J x t_r nearest {shift:g}/t_r: "
+                + " ".join(f"{v.real:+.3f}{v.imag:+.3f}j" for v in lam),
+                flush=True,
+            )
 
 
 if __name__ == "__main__":
