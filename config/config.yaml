@@ -30,6 +30,8 @@ lem:
     max_wall_seconds: 900 # wall-time limit per run [s]
     perturbation: 1.0e-3 # amplitude of the seeded random initial surface [m]
   # Steady-state sweeps: every (m, ci) pair of a sweep is one run on its domain.
+  # A sweep may add `initial: {from: <sweep>}`: each run then starts from that sweep's steady
+  # state of the same m and ci (grid sequencing onto a finer grid of the same extent).
   sweeps:
     fig2: # Fig. 2 (and Figs. 1, 4, 5): m x CI grid on the square
       domain: square

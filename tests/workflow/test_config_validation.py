@@ -70,6 +70,30 @@ def _duplicate_run(cfg: dict) -> None:
     cfg["ocn"]["runs"].append(dict(cfg["ocn"]["runs"][0]))
 
 
+def _sequenced(source: str, nx: int = 49, dx: float = 2.0, m=(0.5,), ci=(1000,)):
+    """Add domain `fine` (the square's extent at ``nx``, ``dx`` unless changed) and sweep `seq`
+    on it starting from sweep ``source``."""
+
+    def edit(cfg: dict) -> None:
+        cfg["domains"]["fine"] = dict(cfg["domains"]["square"], nx=nx, ny=nx, dx=dx)
+        cfg["lem"]["sweeps"]["seq"] = {
+            "domain": "fine", "m": list(m), "ci": list(ci), "initial": {"from": source},
+        }  # fmt: skip
+
+    return edit
+
+
+def _sequence_cycle(cfg: dict) -> None:
+    _sequenced("fig2")(cfg)
+    cfg["lem"]["sweeps"]["fig2"]["initial"] = {"from": "seq"}
+    cfg["lem"]["sweeps"]["seq"].update(m=[0.5, 1.5], ci=[10, 1000])
+
+
+def _two_starts(cfg: dict) -> None:
+    _sequenced("fig2")(cfg)
+    cfg["lem"]["sweeps"]["again"] = {"domain": "fine", "m": [0.5], "ci": [1000]}
+
+
 def _rename_domain(cfg: dict) -> None:
     cfg["domains"]["my square"] = cfg["domains"].pop("square")
 
@@ -215,6 +239,32 @@ CASES = [
         "run-lattice-unknown",
         ("ocn.runs[0].lattice", "'big'"),
         setter("ocn", "runs", 0, "lattice", "big"),
+    ),
+    Case(
+        "initial-from-unknown",
+        ("lem.sweeps.seq.initial.from", "'fig9'", "not a key of lem.sweeps"),
+        _sequenced("fig9"),
+    ),
+    Case(
+        "initial-from-missing-case",
+        ("lem.sweeps.seq.initial.from", "'fig2'", "m = 1, ci = 1000"),
+        _sequenced("fig2", m=(1.0,)),
+    ),
+    Case(
+        "initial-from-other-extent",
+        ("lem.sweeps.seq.initial.from", "'fig2'", "spans 96 m x 96 m", "same domain"),
+        _sequenced("fig2", nx=49, dx=3.0),
+    ),
+    Case("initial-from-cycle", ("lem.sweeps", "cycle", "fine_m0.5_ci1e1"), _sequence_cycle),
+    Case(
+        "initial-two-starts",
+        ("lem.sweeps.", "fine_m0.5_ci1e3", "again", "seq", "another start"),
+        _two_starts,
+    ),
+    Case(
+        "initial-unknown-key",
+        ("lem.sweeps.seq.initial", "unknown key"),
+        lambda cfg: (_sequenced("fig2")(cfg), cfg["lem"]["sweeps"]["seq"]["initial"].update(x=1)),
     ),
     Case("run-twice", ("ocn.runs", "small_gamma1.5_min_seed1", "twice"), _duplicate_run),
     Case("fig1-case-not-run", ("figures.fig1", "ci = 10000"), setter("figures", "fig1", "ci", 1e4)),

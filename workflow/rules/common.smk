@@ -76,7 +76,14 @@ def _lem_cases():
                     name = lem_case(sweep["domain"], m, ci)
                 except ValueError as exc:
                     config_error(f"lem.sweeps.{sweep_name}.ci = {ci!r}: {exc}")
-                cases.setdefault(
+                start = sweep.get("initial", {}).get("from")
+                if name in cases:
+                    _require(
+                        cases[name].get("initial_from") == start,
+                        f"lem.sweeps.{sweep_name}.initial: {name} is also run by sweep"
+                        f" {cases[name]['sweeps'][0]!r} with another start",
+                    )
+                case = cases.setdefault(
                     name,
                     dict(
                         name=name,
@@ -91,7 +98,11 @@ def _lem_cases():
                         **domain,
                         **solver,
                     ),
-                )["sweeps"].append(sweep_name)
+                )
+                case["sweeps"].append(sweep_name)
+                if start is not None:
+                    # only sequenced cases carry the key, so adding it reruns nothing else
+                    case["initial_from"] = start
     d0 = config["lem"].get("no_diffusion")
     if d0:
         domain = config["domains"][d0["domain"]]
@@ -151,13 +162,71 @@ def _ocn_cases():
     return cases
 
 
-LEM_CASES = _lem_cases()
+def _extent(case):
+    """Physical size of a case's domain [m]: x extent, y extent, CI length."""
+    return (
+        (case["nx"] - 1) * case["dx"],
+        (case["ny"] - 1) * case["dx"],
+        case["length"],
+    )
+
+
+def _resolve_starts(cases):
+    """Give each case of a sweep with ``initial: {from: <sweep>}`` its ``initial_case``: the
+    case of the same (m, ci) in that sweep, over the same physical domain (grid sequencing
+    or continuation). Refuses unknown sweeps, missing (m, ci), other extents and cycles.
+    """
+    sweeps = config["lem"]["sweeps"]
+    for case in cases.values():
+        source = case.get("initial_from")
+        if source is None:
+            continue
+        key = f"lem.sweeps.{case['sweeps'][0]}.initial.from = {source!r}"
+        _require(source in sweeps, f"{key}: not a key of lem.sweeps")
+        start = lem_case(sweeps[source]["domain"], case["m"], case["ci"])
+        _require(
+            start in cases and source in cases[start]["sweeps"],
+            f"{key}: that sweep has no run with m = {case['m']:g}, ci = {case['ci']:g}",
+        )
+        other = cases[start]
+        mine, theirs = _extent(case), _extent(other)
+        _require(
+            all(abs(a - b) <= 1e-9 * max(abs(a), 1.0) for a, b in zip(mine, theirs)),
+            f"{key}: domain {other['domain']!r} spans {theirs[0]:g} m x {theirs[1]:g} m"
+            f" (length {theirs[2]:g} m), domain {case['domain']!r} {mine[0]:g} m x"
+            f" {mine[1]:g} m (length {mine[2]:g} m): a start must cover the same domain",
+        )
+        case["initial_case"] = start
+    for name in cases:
+        seen, current = [name], cases[name].get("initial_case")
+        while current is not None:
+            _require(
+                current not in seen,
+                f"lem.sweeps: the initial.from links form a cycle ({' -> '.join(seen + [current])})",
+            )
+            seen.append(current)
+            current = cases[current].get("initial_case")
+    return cases
+
+
+LEM_CASES = _resolve_starts(_lem_cases())
 OCN_CASES = _ocn_cases()
 
 
 def lem_cases_of(sweep):
     """Case names of one sweep, in config order (m outer, ci inner)."""
     return [c["name"] for c in LEM_CASES.values() if sweep in c["sweeps"]]
+
+
+def lem_initial_input(wildcards):
+    """The steady state a sequenced case starts from (none for a random start)."""
+    start = LEM_CASES[wildcards.case].get("initial_case")
+    return [] if start is None else [lem_path(start)]
+
+
+def lem_initial_args(wildcards):
+    """``--initial FILE`` of ``landvar lem`` for a sequenced case, else nothing."""
+    return " ".join(f"--initial {path}" for path in lem_initial_input(wildcards))
 
 
 def lem_case_for(key, domain, m, ci):

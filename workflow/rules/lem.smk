@@ -4,6 +4,7 @@
 rule lem_steady_state:
     input:
         params=lem_params_path("{case}"),
+        initial=lem_initial_input,
     output:
         lem_path("{case}"),
     log:
@@ -17,10 +18,11 @@ rule lem_steady_state:
     params:
         landvar=LANDVAR,
         code=command_hash("lem"),
+        initial=lem_initial_args,
     # every thread pool sized to the job: OpenBLAS's default (all cores) made the solver's
     # GMRES 2.3x slower in CPU time on this 2-core machine (700 x 100, CI = 100: 70 s vs 30 s)
     shell:
         "NUMBA_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads} OMP_NUM_THREADS={threads}"
         " {params.landvar} lem --params {input.params} --out {output}"
-        " --max-mem-mb {resources.mem_mb}"
+        " {params.initial} --max-mem-mb {resources.mem_mb}"
         " > {log} 2>&1"

@@ -138,6 +138,20 @@ properties:
               items: { $ref: "#/$defs/positive_number" }
               description: Channelization indices CI = K l^(m+1) / D.
               default: [10]
+            initial:
+              type: object
+              description: >-
+                Start each run from the steady state of the same m and ci in another sweep, on
+                a coarser or finer grid over the same physical domain (grid sequencing,
+                bilinear) or on the same grid (continuation); recorded in the file's
+                initial_surface, initial_grid and initial_interpolation attributes. Without it
+                the start is the seeded random surface.
+              additionalProperties: false
+              required: [from]
+              properties:
+                from:
+                  type: string
+                  description: Name of the sweep (in `lem.sweeps`) whose run is the start.
       no_diffusion:
         type: object
         description: D = 0 runs (the variational limit), K given directly, one run per m and seed.

@@ -244,5 +244,7 @@ def run(args: argparse.Namespace) -> int:
         ds.attrs["config_sha256"] = config_sha256
     if args.initial:
         ds.attrs["initial_surface"] = str(args.initial)
+        if "config_sha256" in earlier.attrs:  # which config made the start
+            ds.attrs["initial_config_sha256"] = earlier.attrs["config_sha256"]
     io.write_dataset(ds, args.out, kind="lem")
     return 3 if args.require_converged and not result.converged else 0
