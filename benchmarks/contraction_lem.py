@@ -10,13 +10,11 @@ The script solves the case (or loads a state from ``--state``, a ``.npy`` of sha
 checks its residual and prints the ``--k`` eigenvalues of T of largest modulus (ARPACK, each
 product one LU solve and one area accumulation).
 
-``--shifts s1 s2 ...`` also prints, for each shift sigma = s / t_r (t_r =
-``LEMParams.relaxation_time``), the ``--k`` eigenvalues of the area-coupled Jacobian ``J``
-nearest sigma, times t_r (shift-invert Arnoldi; ``sigma I - J`` is the augmented sparse matrix
-``_state.coupled_matrix``, factorised by SuperLU with partial pivoting). An eigenvalue with
-positive real part means a linearly unstable steady state (the facets held fixed, as in the
-solver's Newton steps). Eigenvalues far from every shift are not seen, so a list with none
-positive is evidence of stability up to about the largest shift, not a proof.
+``--shifts s1 s2 ...`` also prints the eigenvalues of the area-coupled Jacobian ``J`` nearest
+each shift s / t_r (t_r = ``LEMParams.relaxation_time``), times t_r, and the radius around each
+shift within which all are listed (``landvar.lem.steady_state_spectrum``, shift-invert Arnoldi).
+An eigenvalue with positive real part means a linearly unstable steady state (the facets held
+fixed, as in the solver's Newton steps).
 
 Usage::
 
@@ -37,13 +35,12 @@ import argparse  # noqa: E402
 import time  # noqa: E402
 
 import numpy as np  # noqa: E402
-from scipy.sparse.linalg import LinearOperator, eigs, splu  # noqa: E402
+from scipy.sparse.linalg import LinearOperator, eigs  # noqa: E402
 
-from landvar.lem import LEMParams, solve_steady_state  # noqa: E402
+from landvar.lem import LEMParams, solve_steady_state, steady_state_spectrum  # noqa: E402
 from landvar.lem._state import (  # noqa: E402
     Operators,
     State,
-    coupled_matrix,
     coupled_operator,
     evaluate,
     factorize,
@@ -64,25 +61,6 @@ def frozen_area_map_eigenvalues(state: State, p: LEMParams, ops: Operators, k: i
     )
     vals = eigs(op, k=k, which="LM", return_eigenvectors=False, maxiter=5000, tol=1e-8)
     return vals[np.argsort(-np.abs(vals))]
-
-
-def jacobian_eigenvalues_near(
-    state: State, p: LEMParams, ops: Operators, sigma: float, k: int
-) -> np.ndarray:
-    """The ``k`` eigenvalues of the area-coupled Jacobian J nearest ``sigma`` [1/yr], largest
-    real part first: eigenvalues theta of (sigma I - J)^-1 give lambda = sigma - 1/theta."""
-    mat = system_matrix(state, p, ops, sigma)  # sigma I - J_h
-    lu = splu(coupled_matrix(state, p, ops, mat), permc_spec="COLAMD")  # sigma I - J, augmented
-    n = ops.n
-    pad = np.zeros(ops.grid.size)  # the area unknowns' right-hand side
-
-    def inverse(x):
-        return lu.solve(np.concatenate([np.ravel(x), pad]))[:n]
-
-    op = LinearOperator((n, n), matvec=inverse, dtype=np.float64)
-    theta = eigs(op, k=k, which="LM", return_eigenvectors=False, maxiter=5000, tol=1e-8)
-    lam = sigma - 1.0 / theta
-    return lam[np.argsort(-lam.real)]
 
 
 def main() -> None:
@@ -123,12 +101,20 @@ def main() -> None:
             f"{state.max_residual / U:>9.2e}  " + " ".join(f"{abs(v):.4f}" for v in mu),
             flush=True,
         )
-        t_r = p.relaxation_time()
-        for shift in args.shifts:
-            lam = jacobian_eigenvalues_near(state, p, ops, shift / t_r, args.k) * t_r
+        if args.shifts:
+            spec = steady_state_spectrum(
+                h, p, shifts=tuple(args.shifts), k=args.k, method="arnoldi"
+            )
+            t_r = spec.relaxation_time
             print(
-                f"      eigenvalues of J x t_r nearest {shift:g}/t_r: "
-                + " ".join(f"{v.real:+.3f}{v.imag:+.3f}j" for v in lam),
+                "      eigenvalues of J x t_r: "
+                + " ".join(f"{v.real:+.3f}{v.imag:+.3f}j" for v in spec.eigenvalues * t_r)
+                + "  (all within "
+                + ", ".join(
+                    f"{r * t_r:.3g} of {s * t_r:g}"
+                    for s, r in zip(spec.shifts, spec.radii, strict=True)
+                )
+                + ")",
                 flush=True,
             )
 

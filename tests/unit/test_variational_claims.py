@@ -69,6 +69,7 @@ def test_registry_covers_issue_claims():
         "ocn-lem-similarity",
         "channelization-threshold",
         "fig6-flatter-profile",
+        "steady-states-stable",
     }
     assert len(ids) == len(REGISTRY)
     for c in REGISTRY:
@@ -298,6 +299,31 @@ def test_fig6_profile():
         ).verdict
         == NOT_MEASURED
     )
+
+
+def test_stability_counts_unstable_steady_states_by_grid():
+    def run(ci, rate, ny=101, nx=101):
+        t_r = 2000.0
+        return lem(
+            D=0.005, ci=ci, ny=ny, nx=nx, relaxation_time=t_r, sigma_max=rate / t_r,
+            sigma_max_relaxation=rate, stability_radius=np.array([2.5, 12.5]) / t_r,
+            stability_shift=np.array([0.0, 10.0]) / t_r,
+        )  # fmt: skip
+
+    ok = [run(10, -1.2), run(1e3, -0.4), run(100, -0.9, ny=101, nx=701)]
+    row = verdict_of("steady-states-stable", ok)
+    assert row.verdict == REPRODUCED and row.measurement.value == 0
+    assert "101×101: 2 of 2 linearly stable" in row.measurement.summary
+    assert "101×701: 1 of 1" in row.measurement.summary
+    assert "at least 12.5/t_r" in row.measurement.note
+    assert "nearest 0, 10 per relaxation time" in row.measurement.note
+    bad = [*ok, run(1e3, 12.6, ny=201, nx=201)]
+    row = verdict_of("steady-states-stable", bad)
+    assert row.verdict == CONTRADICTED and row.measurement.value == 1
+    assert "201×201: 0 of 1" in row.measurement.summary
+    assert "unstable: m = 0.5, CI 1e+03 on 201×201 (σ_max·t_r = 12.6)" in row.measurement.note
+    # D = 0 runs and runs without a stability block are not counted
+    assert verdict_of("steady-states-stable", [lem(sigma_max=1.0)]).verdict == NOT_MEASURED
 
 
 def test_tolerance_override_changes_verdict():

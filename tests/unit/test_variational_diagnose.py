@@ -65,6 +65,27 @@ def test_k0_run_end_to_end_verdict():
     assert rows["identity-d0"].verdict == claims.NOT_MEASURED
 
 
+def test_stability_block_of_a_diffusive_steady_state(tmp_path):
+    # a K, D > 0 steady state gets the lem.spectrum block (checked against the dense
+    # Jacobian and finite differences in test_lem_spectrum); D = 0 and K = 0 runs do not
+    from landvar.lem import LEMParams, solve_steady_state, steady_state_spectrum
+
+    p = LEMParams.from_ci(100.0, nx=13, ny=13, dx=2.0, m=1.0, D=0.005, U=0.01, seed=2)
+    h = solve_steady_state(p).elevation
+    d = diagnose_steady_state(h, p.dx, p.m, p.K, p.D, p.U, n_dual=50)
+    spec = steady_state_spectrum(h, p)
+    assert d["sigma_max"] == spec.sigma_max < 0 and d["linearly_stable"] == 1
+    assert d["sigma_max_relaxation"] == pytest.approx(spec.sigma_max * spec.relaxation_time)
+    assert d["stability_mode"].shape == (13, 13) and np.abs(d["stability_mode"]).max() == 1.0
+    assert d["stability_eigenvalue_real"].size == 11 * 11  # dense below 400 unknowns
+    path = tmp_path / "diag.nc"
+    io.write_dataset(diagnostics_to_dataset(d), path, kind="diagnostics")
+    back = dataset_to_diagnostics(io.read_dataset(path))
+    np.testing.assert_array_equal(back["stability_mode"], d["stability_mode"])
+    assert "sigma_max" not in diagnose_steady_state(h, p.dx, p.m, p.K, 0.0, p.U, n_dual=50)
+    assert "sigma_max" not in diagnose_steady_state(h, p.dx, p.m, p.K, p.D, p.U, stability=False)
+
+
 def test_network_diagnostics():
     shape = (30, 30)
     rec = dual.d8_receivers(pit_free_surface(*shape, 2), 1.0)

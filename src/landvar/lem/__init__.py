@@ -16,13 +16,16 @@ from landvar.lem.params import LEMParams
 from landvar.lem.policy import SolverPolicy
 from landvar.lem.result import LEMResult, params_from_dataset
 from landvar.lem.solver import initial_surface, solve_steady_state, steady_state_residual
+from landvar.lem.spectrum import Spectrum, steady_state_spectrum
 
 __all__ = [
     "LEMParams",
     "LEMResult",
     "SolverPolicy",
+    "Spectrum",
     "initial_surface",
     "params_from_dataset",
     "solve_steady_state",
     "steady_state_residual",
+    "steady_state_spectrum",
 ]

@@ -602,6 +602,50 @@ def measure_channelization(diags: Diagnostics, claim: Claim) -> Measurement:
     )
 
 
+def measure_stability(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [d for d in _lem(diags) if _diffusive(d) and np.isfinite(_num(d, "sigma_max"))]
+    if not runs:
+        return _none("no steady states with K > 0 and D > 0 and a stability block")
+    parts, unstable = [], []
+    for shape in sorted({(int(_num(d, "ny")), int(_num(d, "nx"))) for d in runs}):
+        group = [d for d in runs if (int(_num(d, "ny")), int(_num(d, "nx"))) == shape]
+        rates = [_num(d, "sigma_max_relaxation") for d in group]
+        stable = sum(r < claim.tolerance for r in rates)
+        parts.append(
+            f"{shape[0]}×{shape[1]}: {stable} of {len(group)} linearly stable "
+            f"(σ_max·t_r {_g(min(rates))} to {_g(max(rates))})"
+        )
+        unstable += [
+            f"{_m_label(_num(d, 'm'))}, CI {_g(_num(d, 'ci'))} on {shape[0]}×{shape[1]} "
+            f"(σ_max·t_r = {_g(r)})"
+            for d, r in zip(group, rates, strict=True)
+            if r >= claim.tolerance
+        ]
+    reach = min(
+        float(np.max(_arr(d, "stability_radius") * _num(d, "relaxation_time"))) for d in runs
+    )
+    shifts = sorted(
+        {
+            round(float(s), 6)
+            for d in runs
+            for s in _arr(d, "stability_shift") * _num(d, "relaxation_time")
+        }
+    )
+    return Measurement(
+        float(len(unstable)),
+        None,
+        len(runs),
+        not unstable,
+        None,
+        "; ".join(parts),
+        ("unstable: " + "; ".join(unstable) + ". " if unstable else "")
+        + f"Eigenvalues nearest {', '.join(_g(s) for s in shifts)} per relaxation time t_r; "
+        "every eigenvalue within "
+        f"the listed radius of a shift is found, the largest disk of each run reaching at least "
+        f"{_g(reach)}/t_r (an unstable eigenvalue outside every disk would be missed)",
+    )
+
+
 def _relief(d: Mapping[str, object]) -> float:
     h = _finite(_arr(d, "profile_h"))
     return float(h.max()) if h.size else math.nan
@@ -856,6 +900,21 @@ REGISTRY: tuple[Claim, ...] = (
         corrected_statement=None,
         corrected_tolerance=None,
         measure=measure_channelization,
+    ),
+    Claim(
+        id="steady-states-stable",
+        where="§2, §6 (the steady states of Figs. 1, 2, 4–6)",
+        statement="The steady states shown are ones a landscape evolving by the model would "
+        "reach, i.e. linearly stable.",
+        paper_value="implied",
+        method="steady states with K, D > 0: eigenvalues of the Jacobian of the steady-state "
+        "residual including the dependence of the D∞ areas on h (facets frozen; "
+        "shift-invert Arnoldi), grouped by grid; σ_max = largest real part",
+        tolerance=0.0,
+        tolerance_text="σ_max < 0 for every steady state (no perturbation grows)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_stability,
     ),
     Claim(
         id="fig6-flatter-profile",

@@ -156,6 +156,24 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "k0_J0_paper": ((), "m3", "paper's functional at h_ss (eps = 0)"),
     "k0_J0_corrected": ((), "m3", "corrected functional at h_ss (eps = 0)"),
     "k0_d2J": ((), "m3", "second variation (D/U) int |grad g|^2 of both functionals"),
+    # linear stability (landvar.lem.spectrum), K > 0 and D > 0
+    "relaxation_time": ((), "yr", "relaxation time t_r of the run (unit of the shifts)"),
+    "sigma_max": ((), "yr-1", "largest real part of the eigenvalues found, linearised model"),
+    "sigma_max_relaxation": ((), "1", "sigma_max times the relaxation time"),
+    "linearly_stable": ((), "1", "1 if every eigenvalue found has a negative real part"),
+    "stability_eigenvalue_real": (("stability_eigenvalue",), "yr-1", "real part of eigenvalue"),
+    "stability_eigenvalue_imag": (("stability_eigenvalue",), "yr-1", "imaginary part"),
+    "stability_shift": (("stability_shift",), "yr-1", "shift of the shift-invert search"),
+    "stability_radius": (
+        ("stability_shift",),
+        "yr-1",
+        "every eigenvalue within this distance of the shift is listed",
+    ),
+    "stability_mode": (
+        ("y", "x"),
+        "1",
+        "real part of the eigenvector of the leading eigenvalue, max |.| = 1",
+    ),
     # distributions and shape
     "area_cells": (("node",), "1", "contributing area of interior nodes in cells, sorted"),
     "exceedance_x": (("exceedance_point",), "1", "area in cells"),
@@ -254,6 +272,25 @@ def _distribution_block(area_cells: np.ndarray, shape: tuple[int, int]) -> dict:
     return out
 
 
+def _stability_block(h, dx, m, K, D, U) -> dict:
+    """Leading eigenvalues of the linearised model at the steady state (lem.spectrum)."""
+    from landvar.lem import LEMParams, steady_state_spectrum
+
+    ny, nx = h.shape
+    spec = steady_state_spectrum(h, LEMParams(nx=nx, ny=ny, dx=dx, m=m, K=K, D=D, U=U))
+    return {
+        "relaxation_time": spec.relaxation_time,
+        "sigma_max": spec.sigma_max,
+        "sigma_max_relaxation": spec.sigma_max * spec.relaxation_time,
+        "linearly_stable": int(spec.stable),
+        "stability_eigenvalue_real": spec.eigenvalues.real,
+        "stability_eigenvalue_imag": spec.eigenvalues.imag,
+        "stability_shift": spec.shifts,
+        "stability_radius": spec.radii,
+        "stability_mode": spec.mode,
+    }
+
+
 def _dual_block(receivers, shape, m, seed, n_dual, **kw) -> dict:
     res = dual.dual_test(receivers, shape, m, n_trials=n_dual, seed=seed, **kw)
     return {
@@ -285,6 +322,7 @@ def diagnose_steady_state(
     n_modes: int = 6,
     x_window: tuple[float, float] | None = None,
     second_variation: bool = True,
+    stability: bool = True,
 ) -> dict[str, object]:
     """Every diagnostic of one LEM steady state.
 
@@ -309,6 +347,9 @@ def diagnose_steady_state(
     second_variation : bool
         Compute the second-variation block (skip it to save time on large runs). It is never
         computed for m = 1, where J2 is the constant (U/K)·area and δ²J2 ≡ 0.
+    stability : bool
+        Compute the leading eigenvalues of the linearised model (K > 0 and D > 0 only;
+        :func:`landvar.lem.steady_state_spectrum`).
 
     Returns
     -------
@@ -394,6 +435,8 @@ def diagnose_steady_state(
     out["ocn_energy_ratio"] = gi["sum_cell_h"] / (
         U / K * dx**2 * float(np.sum(interior(a) ** (1.0 - m)))
     )
+    if stability and D > 0.0:
+        out.update(_stability_block(h, dx, m, K, D, U))
     if second_variation and m != 1.0:  # m = 1: p = 0, J2 = (U/K)·area, δ²J2 ≡ 0
         out.update(
             _second_variation_block(h, dx, m, K, U, seed, n_along, n_random, n_cross, n_modes)
