@@ -39,6 +39,7 @@ include: "workflow/rules/params.smk"
 include: "workflow/rules/lem.smk"
 include: "workflow/rules/ocn.smk"
 include: "workflow/rules/diagnostics.smk"
+include: "workflow/rules/stability.smk"
 include: "workflow/rules/figures.smk"
 
 
@@ -57,6 +58,7 @@ localrules:
     figS2_second_variation,
     figS3_dual_perturbations,
     figS4_k0_functional,
+    figS6_channelization_threshold,
 
 
 rule all:

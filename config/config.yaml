@@ -70,6 +70,15 @@ ocn:
     - { lattice: lattice100, gamma: 0.5, sense: min, seed: 3 }
     - { lattice: lattice100, gamma: -0.5, sense: max, seed: 1 } # Fig. 5b (m = 1.5)
 
+# Linear stability of the unchannelled stripe of width l (the long domain's), notes §8: where the
+# 1-D hillslope's fastest perturbation stops decaying (CI_cr; the paper: ~37 for m = 1).
+stability:
+  continuum:
+    m: [0.5, 0.75, 1.0, 1.25, 1.5]
+    ci_curve: [10, 15, 20, 25, 30, 33, 35, 36, 37, 38, 39, 40, 42, 45, 50, 60, 70, 100]
+    points: 64
+    domain: long
+
 figures:
   formats: [pdf, png]
   dpi: 200
@@ -86,9 +95,11 @@ figures:
     fields_ci: [10, 1000]
   # Supplementary figures of the variational checks (science notes §5-6), from the diagnostics:
   # S1 identity residuals of every run, S2 second variation of J2 (D = 0 and CI >= 1e5 runs),
-  # S3 dual-test reroutes (same runs and the OCNs), S4 the K = 0 functionals (no_erosion run).
+  # S3 dual-test reroutes (same runs and the OCNs), S4 the K = 0 functionals (no_erosion run),
+  # S6 the channelization threshold (stability.continuum).
   supplementary:
     - figS1_identity_residuals
     - figS2_second_variation
     - figS3_dual_perturbations
     - figS4_k0_functional
+    - figS6_channelization_threshold

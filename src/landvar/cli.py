@@ -25,6 +25,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "ocn-params": ("ocn_params", "write an OCN parameter file for `landvar ocn --params`"),
     "diagnose": ("diagnose", "variational diagnostics of one steady state or network"),
     "claims": ("claims", "the claims table from the diagnostics of every run"),
+    "stability-lsa": (
+        "stability_lsa",
+        "continuum linear stability of the unchannelled stripe: CI_cr(m)",
+    ),
     "figure": ("figure", "render one of the paper's figures from landvar netCDF files"),
 }
 

@@ -465,6 +465,21 @@ LAYOUTS: dict[str, FileLayout] = {
         },
         ("excluded_unconverged",) + _params("diagnostics"),
     ),
+    # landvar stability-lsa: per m, and per (m, tabulated CI)
+    "stability-lsa": FileLayout(
+        "landvar stability-lsa",
+        {
+            "m": ("m",),
+            "ci": ("ci",),
+            "ci_critical_lsa": ("m",),
+            "ci_critical_lsa_coarse": ("m",),
+            "wavenumber_lsa": ("m",),
+            "wavelength_lsa": ("m",),
+            "parity_lsa": ("m",),
+            "sigma_max_lsa": ("m", "ci"),
+        },
+        _params("m", "ci_curve", "points", "length"),
+    ),
     # landvar route
     "routing": FileLayout(
         "landvar route",

@@ -26,6 +26,7 @@ from landvar.cli import main
 LEM = ["--nx", "9", "--ny", "9", "--dx", "1", "--m", "0.5", "--ci", "10", "--D", "0.005"]
 LEM += ["--U", "0.01"]
 OCN = ["--nx", "9", "--ny", "9", "--gamma", "0.5", "--sense", "min"]
+LSA = ["stability-lsa", "--m", "1", "--ci-curve", "10"]
 
 
 def _write(ds, path: Path) -> str:
@@ -338,6 +339,42 @@ CASES = [
         "claims-markdown-is-out",
         ["claims", "{d}", "--out", "{out}", "--markdown", "{out}"],
         ["--markdown {out}", "--out"],
+    ),
+    (
+        "claims-stability-wrong-kind",
+        ["claims", "{d}", "--stability", "{d}", "--out", "{out}"],
+        ["--stability {d}", "expected 'stability-lsa'"],
+    ),
+    # stability-lsa
+    (
+        "lsa-m-zero",
+        ["stability-lsa", "--m", "0", "--ci-curve", "10", "--out", "{out}"],
+        ["--m 0: must be finite and > 0"],
+    ),
+    (
+        "lsa-m-repeated",
+        ["stability-lsa", "--m", "1", "1", "--ci-curve", "10", "--out", "{out}"],
+        ["--m 1 1: values must be unique"],
+    ),
+    (
+        "lsa-ci-nan",
+        ["stability-lsa", "--m", "1", "--ci-curve", "nan", "--out", "{out}"],
+        ["--ci-curve nan: must be finite and > 0"],
+    ),
+    (
+        "lsa-few-points",
+        [*LSA, "--points", "8", "--out", "{out}"],
+        ["--points 8: must be at least 16"],
+    ),
+    (
+        "lsa-bracket-reversed",
+        [*LSA, "--bracket", "100", "1", "--out", "{out}"],
+        ["--bracket 100 1: need 0 < low < high"],
+    ),
+    (
+        "lsa-no-sign-change",
+        [*LSA, "--bracket", "1", "5", "--points", "16", "--out", "{out}"],
+        ["m = 1", "does not change sign", "[1, 5]"],
     ),
     # output paths
     (

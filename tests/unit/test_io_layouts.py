@@ -36,6 +36,8 @@ def files(tmp_path_factory) -> dict[str, Path]:
         ["diagnose", "--ocn", f["ocn"], "--out", diag_ocn, "--n-dual", "50"],
         ["claims", f["diagnostics"], diag_ocn, "--out", f["claims"]],
         ["route", "--elevation", f["lem"], "--out", f["routing"]],
+        ["stability-lsa", "--m", "1", "--ci-curve", "40", "--points", "16"]
+        + ["--out", f["stability-lsa"]],
     ]
     for argv in steps:
         assert main([str(a) for a in argv]) == 0, argv
@@ -51,6 +53,7 @@ def test_every_kind_has_a_writer_and_a_layout(files) -> None:
     assert set(io.LAYOUTS) == {"lem-params", "lem", "ocn-params", "ocn", "diagnostics"} | {
         "claims",
         "routing",
+        "stability-lsa",
     }
     for name, path in files.items():
         ds = io.read_dataset(path, kind=_kind_of(name))  # the writer meets its own layout

@@ -311,6 +311,26 @@ CASES = [
     Case(
         "figS4-without-k0", ("figS4_k0_functional", "lem.no_erosion"), deleter("lem", "no_erosion")
     ),
+    Case(
+        "figS6-without-stability",
+        ("figS6_channelization_threshold", "stability.continuum"),
+        deleter("stability"),
+    ),
+    Case(
+        "stability-domain-unknown",
+        ("stability.continuum.domain", "'nowhere'"),
+        setter("stability", "continuum", "domain", "nowhere"),
+    ),
+    Case(
+        "stability-points-8",
+        ("stability.continuum.points", "8", ">= 16"),
+        setter("stability", "continuum", "points", 8),
+    ),
+    Case(
+        "stability-m-zero",
+        ("stability.continuum.m[0]", "0"),
+        setter("stability", "continuum", "m", [0, 1.5]),
+    ),
     # --- grids too large for one job (landvar.resources)
     Case(
         "lem-grid-huge",

@@ -54,6 +54,12 @@ for _key in ("no_diffusion", "no_erosion"):
             config["lem"][_key]["domain"] in config["domains"],
             f"lem.{_key}.domain = {config['lem'][_key]['domain']!r}: not a key of domains",
         )
+_lsa = config["stability"].get("continuum")
+if _lsa:
+    _require(
+        _lsa["domain"] in config["domains"],
+        f"stability.continuum.domain = {_lsa['domain']!r}: not a key of domains",
+    )
 for _i, _run in enumerate(config["ocn"]["runs"]):
     _require(
         _run["lattice"] in config["ocn"]["lattices"],
@@ -321,6 +327,23 @@ def diagnostics_path(case):
     return f"results/diagnostics/{case}.nc"
 
 
+#: the continuum stability analysis' file, built when the config has stability.continuum
+STABILITY_LSA = "results/stability/lsa.nc"
+HAS_STABILITY_LSA = bool(_lsa)
+
+
+def stability_lsa_args(wildcards):
+    """Options of ``landvar stability-lsa`` from ``stability.continuum``."""
+    c = config["stability"]["continuum"]
+    entries = dict(c, length=config["domains"][c["domain"]]["length"])
+    digest = hashlib.sha256(json.dumps(entries, sort_keys=True).encode()).hexdigest()
+    return (
+        f"--m {' '.join(str(m) for m in c['m'])}"
+        f" --ci-curve {' '.join(str(ci) for ci in c['ci_curve'])}"
+        f" --points {c['points']} --length {entries['length']} --config-sha256 {digest}"
+    )
+
+
 def figure_paths(stem):
     return [f"figures/{stem}.{fmt}" for fmt in config["figures"]["formats"]]
 
@@ -444,6 +467,16 @@ def _figS4_inputs():
     return [diagnostics_path(n) for n in names]
 
 
+def _figS6_inputs():
+    """The continuum stability analysis."""
+    _require(
+        _lsa,
+        "figures.supplementary lists figS6_channelization_threshold, which needs"
+        " stability.continuum",
+    )
+    return [STABILITY_LSA]
+
+
 PAPER_FIGURES = {
     "fig1_surface_3d": _fig1_inputs,
     "fig2_lem_ci_sweep": _fig2_inputs,
@@ -457,6 +490,7 @@ SUPPLEMENTARY_FIGURES = {
     "figS2_second_variation": _figS2_inputs,
     "figS3_dual_perturbations": _figS3_inputs,
     "figS4_k0_functional": _figS4_inputs,
+    "figS6_channelization_threshold": _figS6_inputs,
 }
 #: figure stem -> its input files, for every figure the default target builds
 FIGURE_INPUTS = {stem: inputs() for stem, inputs in PAPER_FIGURES.items()}
@@ -554,6 +588,7 @@ INTERMEDIATES = (
     + [ocn_path(n) for n in OCN_CASES]
     + [diagnostics_path(n) for n in [*LEM_CASES, *OCN_CASES]]
     + ["results/claims.nc"]
+    + ([STABILITY_LSA] if _lsa else [])
 )
 ALL_TARGETS = (
     [p for stem in FIGURE_INPUTS for p in figure_paths(stem)]

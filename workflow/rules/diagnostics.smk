@@ -44,8 +44,9 @@ rule diagnose_ocn:
 
 rule claims_table:
     input:
-        [diagnostics_path(c) for c in LEM_CASES]
+        diagnostics=[diagnostics_path(c) for c in LEM_CASES]
         + [diagnostics_path(n) for n in OCN_CASES],
+        stability=[STABILITY_LSA] if HAS_STABILITY_LSA else [],
     output:
         table="results/claims.nc",
         markdown=report(
@@ -62,5 +63,7 @@ rule claims_table:
     params:
         landvar=LANDVAR,
         code=command_hash("claims"),
+        stability=f"--stability {STABILITY_LSA}" if HAS_STABILITY_LSA else "",
     shell:
-        "{params.landvar} claims {input} --out {output.table} --markdown {output.markdown} > {log} 2>&1"
+        "{params.landvar} claims {input.diagnostics} {params.stability} --out {output.table}"
+        " --markdown {output.markdown} > {log} 2>&1"

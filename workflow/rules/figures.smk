@@ -261,3 +261,29 @@ rule figS4_k0_functional:
     shell:
         "{params.landvar} figure figS4 {input} --out figures/figS4_k0_functional"
         " {params.options} > {log} 2>&1"
+
+
+rule figS6_channelization_threshold:
+    input:
+        figure_inputs("figS6_channelization_threshold"),
+    output:
+        report(
+            figure_paths("figS6_channelization_threshold"),
+            caption="../report/figS6.rst",
+            category="Supplementary figures",
+        ),
+    log:
+        "logs/figures/figS6_channelization_threshold.log",
+    benchmark:
+        "logs/figures/figS6_channelization_threshold.bench.tsv"
+    threads: 1
+    resources:
+        mem_mb=1000,
+        runtime=10,
+    params:
+        landvar=LANDVAR,
+        code=command_hash("figure"),
+        options=FIGURE_OPTIONS,
+    shell:
+        "{params.landvar} figure figS6 {input} --out figures/figS6_channelization_threshold"
+        " {params.options} > {log} 2>&1"

@@ -260,6 +260,42 @@ properties:
               description: Seed of the initial network and of the proposals.
               default: 1
 
+  stability:
+    type: object
+    description: Linear stability of the unchannelled stripe (where channelization begins).
+    additionalProperties: false
+    default: {}
+    properties:
+      continuum:
+        type: object
+        description: >-
+          Continuum linear stability analysis (landvar stability-lsa): per m, the critical CI of
+          the 1-D hillslope of width l and the fastest growth rate at the ci_curve values.
+        additionalProperties: false
+        required: [m, ci_curve]
+        properties:
+          m:
+            $ref: "#/$defs/number_list"
+            items: { $ref: "#/$defs/positive_number" }
+            description: Area exponents m.
+            default: [0.5, 0.75, 1.0, 1.25, 1.5]
+          ci_curve:
+            $ref: "#/$defs/number_list"
+            items: { $ref: "#/$defs/positive_number" }
+            description: CI values at which the fastest growth rate is tabulated (figS6).
+            default: [10, 20, 30, 40, 50, 70, 100]
+          points:
+            type: integer
+            minimum: 16
+            description: >-
+              Chebyshev collocation intervals across the half-width (CI_cr is also computed with
+              half as many, the refinement check).
+            default: 64
+          domain:
+            type: string
+            description: Domain whose `length` is the stripe width l (for the wavelength in m).
+            default: long
+
   figures:
     type: object
     description: What the figures show and how they are rendered.
@@ -287,18 +323,21 @@ properties:
             - figS2_second_variation
             - figS3_dual_perturbations
             - figS4_k0_functional
+            - figS6_channelization_threshold
         uniqueItems: true
         description: >-
           Supplementary figures of the variational checks built by the default target (read from
           results/diagnostics/): figS1 the identity residuals of every eroding steady state,
           figS2 the second variation of J2 (m != 1 runs with D = 0 or CI >= 1e5, the claims'
           selection), figS3 the dual-test reroute distributions (the same runs and the OCNs),
-          figS4 the K = 0 functionals (needs lem.no_erosion). Leave one out to skip it.
+          figS4 the K = 0 functionals (needs lem.no_erosion), figS6 the channelization threshold
+          (needs stability.continuum). Leave one out to skip it.
         default:
           - figS1_identity_residuals
           - figS2_second_variation
           - figS3_dual_perturbations
           - figS4_k0_functional
+          - figS6_channelization_threshold
       fig1:
         type: object
         description: Fig. 1, 3-D view of one steady state of a sweep.

@@ -15,13 +15,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("diagnostics", nargs="+", help="files written by `landvar diagnose`")
     parser.add_argument("--out", required=True, help="claims netCDF (one row per claim)")
     parser.add_argument("--markdown", help="also write the table as Markdown here")
+    parser.add_argument(
+        "--stability", help="continuum stability analysis written by `landvar stability-lsa`"
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     # Every check first: output paths, the inputs (each once, each a complete diagnostics file)
-    inputs.check_output(args.out, inputs=args.diagnostics)
+    every_input = args.diagnostics + ([args.stability] if args.stability else [])
+    inputs.check_output(args.out, inputs=every_input)
     if args.markdown:
-        inputs.check_output(args.markdown, "--markdown", inputs=args.diagnostics)
+        inputs.check_output(args.markdown, "--markdown", inputs=every_input)
         if inputs.same_file(Path(args.out), Path(args.markdown)):
             raise ValueError(f"--markdown {args.markdown}: is the --out file too")
     seen: set[str] = set()
@@ -55,6 +59,10 @@ def run(args: argparse.Namespace) -> int:
     diags = [dataset_to_diagnostics(ds) for ds, ok in zip(sources, converged, strict=True) if ok]
     if excluded:
         log.warning("left out %d unconverged steady state(s): %s", len(excluded), excluded)
+    if args.stability:
+        lsa = inputs.read(args.stability, kind="stability-lsa", option="--stability")
+        record = {name: np.asarray(var.values) for name, var in lsa.variables.items()}
+        diags.append({**record, "kind": "stability-lsa"})
     rows = evaluate(diags)
     records = rows_to_records(rows)
     columns = {}
@@ -71,6 +79,9 @@ def run(args: argparse.Namespace) -> int:
         "diagnostics": " ".join(str(p) for p in args.diagnostics),
         "diagnostics_params_sha256": " ".join(str(d.attrs.get("params_sha256")) for d in sources),
     }
+    if args.stability:
+        table_inputs["stability"] = str(args.stability)
+        table_inputs["stability_params_sha256"] = str(lsa.attrs.get("params_sha256"))
     ds = io.attach_parameters(ds, table_inputs)
     ds.attrs["excluded_unconverged"] = "; ".join(excluded) or "none"
     counts = {}

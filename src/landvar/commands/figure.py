@@ -2,7 +2,8 @@
 
 Figures only read results; the little they compute (routing of a surface for Fig. 4, the fixed
 exceedance fit for Fig. 5, mean profiles for Fig. 6) is display work on the stored fields. The
-supplementary figures figS1–figS4 (variational checks) read ``landvar diagnose`` files only.
+supplementary figures figS1–figS4 (variational checks) read ``landvar diagnose`` files only,
+figS6 (the channelization threshold) a ``landvar stability-lsa`` file.
 """
 
 from __future__ import annotations
@@ -17,10 +18,12 @@ from landvar.commands import _inputs as inputs
 
 log = logging.getLogger("landvar.figure")
 
-FIGURES = ("fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "figS1", "figS2", "figS3", "figS4")
+FIGURES = (
+    "fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "figS1", "figS2", "figS3", "figS4", "figS6",
+)  # fmt: skip
 
 #: figures drawn from exactly one input
-SINGLE = ("fig1", "fig4")
+SINGLE = ("fig1", "fig4", "figS6")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -106,7 +109,8 @@ def check_input_count(args: argparse.Namespace) -> None:
     """Figures drawn from one input take exactly one; fig5 takes pairs."""
     n = len(args.inputs)
     if args.figure in SINGLE and n != 1:
-        raise ValueError(f"{args.figure} takes one input (a LEM steady state), got {n}")
+        what = "a stability-lsa file" if args.figure == "figS6" else "a LEM steady state"
+        raise ValueError(f"{args.figure} takes one input ({what}), got {n}")
     if args.figure == "fig5" and n % 2:
         raise ValueError(
             f"fig5 takes pairs of inputs (LEM steady state, then its OCN), got {n} inputs"
@@ -287,3 +291,11 @@ def _figS4(args):
     records = diagnostics_records(args.inputs)
     with _drawing(args):
         return figure_k0_functional(records)
+
+
+def _figS6(args):
+    from landvar.plotting.stability import figure_channelization_threshold
+
+    lsa = inputs.read(args.inputs[0], kind="stability-lsa")
+    with _drawing(args):
+        return figure_channelization_threshold(lsa)

@@ -646,6 +646,64 @@ def measure_stability(diags: Diagnostics, claim: Claim) -> Measurement:
     )
 
 
+def _lsa(diags: Diagnostics) -> Mapping[str, object] | None:
+    """The continuum stability analysis' record (``landvar stability-lsa``), if given."""
+    found = [d for d in diags if d.get("kind") == "stability-lsa"]
+    return found[0] if found else None
+
+
+_DISCRETE_PENDING = "the discrete model's onset (its own D∞ scheme) is not measured yet"
+
+
+def measure_ci_critical_m1(diags: Diagnostics, claim: Claim) -> Measurement:
+    lsa = _lsa(diags)
+    if lsa is None:
+        return _none("no stability-lsa analysis")
+    ms = _arr(lsa, "m")
+    at = np.flatnonzero(ms == 1.0)
+    if not at.size:
+        return _none("the stability-lsa analysis has no m = 1")
+    i = int(at[0])
+    ci = float(_arr(lsa, "ci_critical_lsa")[i])
+    coarse = float(_arr(lsa, "ci_critical_lsa_coarse")[i])
+    wave = float(_arr(lsa, "wavelength_lsa")[i])
+    parity = str(np.atleast_1d(np.asarray(lsa["parity_lsa"]))[i])
+    return Measurement(
+        ci,
+        None,
+        1,
+        abs(ci - 37.0) <= claim.tolerance,
+        None,
+        f"continuum linear theory: CI_cr = {ci:.4g} ({parity} about the divide, wavelength "
+        f"{wave:.3g} m)",
+        f"with half the collocation points {coarse:.6g} (change {abs(ci - coarse) / ci:.1e}); "
+        + _DISCRETE_PENDING,
+    )
+
+
+def measure_ci_critical_trend(diags: Diagnostics, claim: Claim) -> Measurement:
+    lsa = _lsa(diags)
+    if lsa is None:
+        return _none("no stability-lsa analysis")
+    ms = _arr(lsa, "m")
+    if ms.size < 2:
+        return _none("the stability-lsa analysis has fewer than two m")
+    order = np.argsort(ms)
+    ms, ci = ms[order], _arr(lsa, "ci_critical_lsa")[order]
+    rises = int(np.sum(np.diff(ci) >= -claim.tolerance))
+    lowest = float(ms[int(np.argmin(ci))])
+    return Measurement(
+        float(rises),
+        None,
+        1,
+        rises == 0,
+        None,
+        "continuum CI_cr: " + ", ".join(f"{_g(m)}: {c:.4g}" for m, c in zip(ms, ci, strict=True)),
+        f"{rises} of {ms.size - 1} steps in m do not lower CI_cr; lowest at m = {_g(lowest)}. "
+        "The paper's statement comes from its simulations; " + _DISCRETE_PENDING,
+    )
+
+
 def _relief(d: Mapping[str, object]) -> float:
     h = _finite(_arr(d, "profile_h"))
     return float(h.max()) if h.size else math.nan
@@ -915,6 +973,34 @@ REGISTRY: tuple[Claim, ...] = (
         corrected_statement=None,
         corrected_tolerance=None,
         measure=measure_stability,
+    ),
+    Claim(
+        id="ci-critical-m1",
+        where="§2 (from Bonetti et al. 2020)",
+        statement="On the infinite stripe the channelization threshold, from the linearisation "
+        "around the unchannelled solution, is CI_cr ≈ 37 for m = 1.",
+        paper_value="≈ 37",
+        method="continuum linear stability of the unchannelled stripe (landvar stability-lsa): "
+        "the CI where the growth rate of the fastest perturbation e^{ikx+σt} (max over k and "
+        "the two parities about the divide) crosses 0; Chebyshev collocation, checked with half "
+        "the points",
+        tolerance=0.5,
+        tolerance_text="|CI_cr − 37| ≤ 0.5 (the paper gives two significant figures)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_ci_critical_m1,
+    ),
+    Claim(
+        id="ci-critical-trend",
+        where="§2",
+        statement="Higher m values correspond to smaller CI_cr.",
+        paper_value="CI_cr decreasing in m",
+        method="CI_cr(m) of the continuum linear stability analysis over the configured m",
+        tolerance=0.0,
+        tolerance_text="CI_cr strictly decreasing from each m to the next",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_ci_critical_trend,
     ),
     Claim(
         id="fig6-flatter-profile",

@@ -47,6 +47,12 @@ ocn:
     - { lattice: small, gamma: 0.5, sense: min, seed: 1 }
     - { lattice: small, gamma: -0.5, sense: min, seed: 1 }
     - { lattice: small, gamma: -0.5, sense: max, seed: 1 }
+stability:
+  continuum:
+    m: [0.5, 1.5]
+    ci_curve: [20, 40, 60]
+    points: 32
+    domain: long
 figures:
   formats: [pdf, png]
   dpi: 80

@@ -1,0 +1,144 @@
+"""``landvar stability-lsa``: continuum linear stability of the unchannelled stripe.
+
+For each m: the critical channelization index CI_cr (where the fastest perturbation of the 1-D
+hillslope stops decaying), its wavenumber, wavelength and parity, CI_cr again with half the
+collocation points (the refinement check), and the fastest growth rate of each parity at the
+CI values of ``--ci-curve`` (``landvar.stability.continuum``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import logging
+import math
+import time
+
+from landvar.commands import _inputs as inputs
+
+log = logging.getLogger("landvar.stability-lsa")
+
+_RATE = "growth rate x l^2/D of the fastest perturbation"
+#: name -> (units, long_name) of every variable written
+METADATA = {
+    "m": ("1", "area exponent m of the erosion term"),
+    "ci": ("1", "channelization index CI = K l^(m+1) / D of the tabulated rates"),
+    "ci_critical_lsa": ("1", "critical CI of the unchannelled stripe, continuum linear theory"),
+    "ci_critical_lsa_coarse": ("1", "ci_critical_lsa with half the collocation points"),
+    "wavenumber_lsa": ("1", "wavenumber k l of the critical mode"),
+    "wavelength_lsa": ("m", "wavelength 2 pi l / k of the critical mode"),
+    "parity_lsa": ("1", "parity of the critical mode about the divide (even or odd)"),
+    "sigma_max_lsa": ("1", _RATE),
+    "sigma_max_even_lsa": ("1", _RATE + ", even about the divide"),
+    "sigma_max_odd_lsa": ("1", _RATE + ", odd about the divide"),
+    "wavenumber_even_lsa": ("1", "wavenumber k l of the fastest even perturbation"),
+    "wavenumber_odd_lsa": ("1", "wavenumber k l of the fastest odd perturbation"),
+}
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", required=True, help="netCDF file to write")
+    parser.add_argument(
+        "--m", type=float, nargs="+", required=True, help="area exponents m of the erosion term"
+    )
+    parser.add_argument(
+        "--ci-curve",
+        type=float,
+        nargs="+",
+        required=True,
+        help="CI values at which the fastest growth rate is tabulated (the figure's curves)",
+    )
+    parser.add_argument(
+        "--points", type=int, default=64, help="Chebyshev collocation intervals across [0, l/2]"
+    )
+    parser.add_argument(
+        "--length", type=float, default=100.0, help="stripe width l [m], for the wavelength"
+    )
+    parser.add_argument(
+        "--bracket",
+        type=float,
+        nargs=2,
+        default=(1.0, 1e5),
+        help="CI interval searched for CI_cr (the rate must change sign over it)",
+    )
+    parser.add_argument(
+        "--config-sha256", default=None, help="hash of the pipeline config entries of this run"
+    )
+
+
+def _check(args: argparse.Namespace) -> None:
+    for m in args.m:
+        if not (math.isfinite(m) and m > 0):
+            raise ValueError(f"--m {inputs.show(m)}: must be finite and > 0")
+    if len(set(args.m)) != len(args.m):
+        raise ValueError(f"--m {' '.join(map(inputs.show, args.m))}: values must be unique")
+    for ci in args.ci_curve:
+        if not (math.isfinite(ci) and ci > 0):
+            raise ValueError(f"--ci-curve {inputs.show(ci)}: must be finite and > 0")
+    if args.points < 16:
+        raise ValueError(f"--points {args.points}: must be at least 16 (32 for the check)")
+    if not (math.isfinite(args.length) and args.length > 0):
+        raise ValueError(f"--length {inputs.show(args.length)}: must be finite and > 0 m")
+    lo, hi = args.bracket
+    if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
+        raise ValueError(f"--bracket {inputs.show(lo)} {inputs.show(hi)}: need 0 < low < high")
+
+
+def run(args: argparse.Namespace) -> int:
+    _check(args)
+    inputs.check_output(args.out)
+    import numpy as np
+    import xarray as xr
+
+    from landvar import io
+    from landvar.stability import critical_ci, fastest_mode
+    from landvar.stability.continuum import PARITIES
+
+    ms = np.asarray(args.m, dtype=float)
+    curve = np.asarray(sorted(args.ci_curve), dtype=float)
+    crit, coarse = [], []
+    rates = {p: np.empty((ms.size, curve.size)) for p in PARITIES}
+    waves = {p: np.empty((ms.size, curve.size)) for p in PARITIES}
+    for i, m in enumerate(ms):
+        start = time.perf_counter()
+        crit.append(critical_ci(m, args.points, tuple(args.bracket)))
+        coarse.append(critical_ci(m, args.points // 2, tuple(args.bracket)).ci)
+        for j, ci in enumerate(curve):
+            for parity in PARITIES:
+                mode = fastest_mode(ci, m, args.points, (parity,))
+                rates[parity][i, j], waves[parity][i, j] = mode.sigma, mode.k
+        c = crit[-1]
+        log.info(
+            "m = %g: CI_cr = %.6g (%s, k l = %.4g, wavelength %.4g m; %d points: %.6g) in %.1f s",
+            m, c.ci, c.parity, c.k, c.wavelength * args.length, args.points // 2, coarse[-1],
+            time.perf_counter() - start,
+        )  # fmt: skip
+    best = np.maximum(rates["even"], rates["odd"])
+    dims_m, dims_mc = ("m",), ("m", "ci")
+    ds = xr.Dataset(
+        {
+            "ci_critical_lsa": (dims_m, np.array([c.ci for c in crit])),
+            "ci_critical_lsa_coarse": (dims_m, np.array(coarse)),
+            "wavenumber_lsa": (dims_m, np.array([c.k for c in crit])),
+            "wavelength_lsa": (dims_m, np.array([c.wavelength * args.length for c in crit])),
+            "parity_lsa": (dims_m, np.array([c.parity for c in crit], dtype=str)),
+            "sigma_max_lsa": (dims_mc, best),
+            "sigma_max_even_lsa": (dims_mc, rates["even"]),
+            "sigma_max_odd_lsa": (dims_mc, rates["odd"]),
+            "wavenumber_even_lsa": (dims_mc, waves["even"]),
+            "wavenumber_odd_lsa": (dims_mc, waves["odd"]),
+        },
+        coords={"m": ("m", ms), "ci": ("ci", curve)},
+        attrs={"title": "continuum linear stability of the unchannelled stripe"},
+    )
+    for name, (units, long_name) in METADATA.items():
+        ds[name].attrs.update(units=units, long_name=long_name)
+    params = {
+        "m": [float(m) for m in ms],
+        "ci_curve": [float(c) for c in curve],
+        "points": int(args.points),
+        "length": float(args.length),
+        "bracket": [float(b) for b in args.bracket],
+    }
+    ds = io.attach_parameters(ds, params, args.config_sha256)
+    io.write_dataset(ds, args.out, kind="stability-lsa")
+    return 0
