@@ -43,8 +43,14 @@ def test_sequenced_case_runs_from_the_coarse_steady_state(tmp_path: Path) -> Non
     assert fine.attrs["initial_grid"] == "25 x 25 nodes, dx 4 m"
     assert fine.attrs["initial_interpolation"] == "bilinear"
     assert fine.attrs["initial_config_sha256"] == coarse.attrs["config_sha256"]
-    # the start is part of the case's config, so the two hashes differ from a random start's
-    assert fine.attrs["config_sha256"] != coarse.attrs["config_sha256"]
+    # the start is part of the case's config: the same case from a random start hashes otherwise
+    cfg = _config()
+    del cfg["lem"]["sweeps"]["seq"]["initial"]
+    other = make_workdir(tmp_path / "random-start", cfg)
+    params = "results/params/lem/fine_m0.5_ci1e3.nc"
+    snakemake(other, "--cores", "1", params)
+    random_start = io.read_dataset(other / params, kind="lem-params")
+    assert fine.attrs["config_sha256"] != random_start.attrs["config_sha256"]
 
     # a change of the coarse case's solver output reruns the fine one (it is an input)
     plan = snakemake(work, "-n", "--cores", "1", "--forcerun", COARSE, FINE).stdout

@@ -336,7 +336,7 @@ def stability_lsa_args(wildcards):
     """Options of ``landvar stability-lsa`` from ``stability.continuum``."""
     c = config["stability"]["continuum"]
     entries = dict(c, length=config["domains"][c["domain"]]["length"])
-    digest = hashlib.sha256(json.dumps(entries, sort_keys=True).encode()).hexdigest()
+    digest = case_config_hash({"stability": entries}, "stability")
     return (
         f"--m {' '.join(str(m) for m in c['m'])}"
         f" --ci-curve {' '.join(str(ci) for ci in c['ci_curve'])}"

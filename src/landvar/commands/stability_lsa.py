@@ -66,18 +66,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _check(args: argparse.Namespace) -> None:
-    for m in args.m:
-        if not (math.isfinite(m) and m > 0):
-            raise ValueError(f"--m {inputs.show(m)}: must be finite and > 0")
+    positive = inputs.positive()
+    for flag, values in (("--m", args.m), ("--ci-curve", args.ci_curve)):
+        for value in values:
+            if problem := positive(value):
+                raise ValueError(f"{flag} {inputs.show(value)}: {problem}")
     if len(set(args.m)) != len(args.m):
         raise ValueError(f"--m {' '.join(map(inputs.show, args.m))}: values must be unique")
-    for ci in args.ci_curve:
-        if not (math.isfinite(ci) and ci > 0):
-            raise ValueError(f"--ci-curve {inputs.show(ci)}: must be finite and > 0")
-    if args.points < 16:
-        raise ValueError(f"--points {args.points}: must be at least 16 (32 for the check)")
-    if not (math.isfinite(args.length) and args.length > 0):
-        raise ValueError(f"--length {inputs.show(args.length)}: must be finite and > 0 m")
+    rules = {
+        "points": ("--points", inputs.at_least(16)),
+        "length": ("--length", inputs.positive("m")),
+    }
+    inputs.check_options(args, rules)
     lo, hi = args.bracket
     if not (math.isfinite(lo) and math.isfinite(hi) and 0 < lo < hi):
         raise ValueError(f"--bracket {inputs.show(lo)} {inputs.show(hi)}: need 0 < low < high")
@@ -90,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
     import xarray as xr
 
     from landvar import io
-    from landvar.stability import critical_ci, fastest_mode
+    from landvar.stability import critical_ci, fastest_modes
     from landvar.stability.continuum import PARITIES
 
     ms = np.asarray(args.m, dtype=float)
@@ -103,8 +103,7 @@ def run(args: argparse.Namespace) -> int:
         crit.append(critical_ci(m, args.points, tuple(args.bracket)))
         coarse.append(critical_ci(m, args.points // 2, tuple(args.bracket)).ci)
         for j, ci in enumerate(curve):
-            for parity in PARITIES:
-                mode = fastest_mode(ci, m, args.points, (parity,))
+            for parity, mode in fastest_modes(ci, m, args.points).items():
                 rates[parity][i, j], waves[parity][i, j] = mode.sigma, mode.k
         c = crit[-1]
         log.info(

@@ -10,6 +10,7 @@ from landvar.stability.continuum import (
     StripeOperator,
     critical_ci,
     fastest_mode,
+    fastest_modes,
 )
 
-__all__ = ["FastestMode", "StripeOperator", "critical_ci", "fastest_mode"]
+__all__ = ["FastestMode", "StripeOperator", "critical_ci", "fastest_mode", "fastest_modes"]

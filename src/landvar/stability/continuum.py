@@ -46,13 +46,11 @@ from landvar.variational.closed_forms import stripe_profile
 
 PARITIES = ("even", "odd")
 
-#: collocation points on [0, ½] (degree); eigenvalues converge to ~1e-6 relative by ~64 for
-#: m ≥ 1 (tests) and more slowly for m < 1, where ξ^m is not smooth at the divide
+#: collocation intervals on [0, ½] (polynomial degree); convergence is checked in the tests
 DEFAULT_POINTS = 96
 
-#: scanned wavenumbers k = 2π l / λ (nondimensional) before the maximum is refined. Below the
-#: threshold the maximum sits at the lower end (waves 12.6 l long, σ within 0.25 of the 1-D
-#: hillslope's own decay rate); from it on at k l ~ 14-17 (tests, docs/stability.md).
+#: scanned wavenumbers k = 2π l / λ (nondimensional) before the maximum is refined; where the
+#: rate is largest at the scan's lower end (longest waves) that end is reported
 K_SCAN = np.geomspace(0.5, 400.0, 48)
 
 
@@ -161,29 +159,37 @@ class FastestMode:
         return 2.0 * math.pi / self.k
 
 
+def _fastest(op: StripeOperator, parity: str) -> FastestMode:
+    """max over k of one parity's growth rate: a scan of :data:`K_SCAN`, then a bounded search
+    between the scan's neighbours of its best point (the maximum is smooth in k)."""
+    rates = np.array([op.growth_rate(k, parity) for k in K_SCAN])
+    i = int(np.argmax(rates))
+    lo, hi = K_SCAN[max(i - 1, 0)], K_SCAN[min(i + 1, K_SCAN.size - 1)]
+    res = minimize_scalar(
+        lambda logk: -op.growth_rate(math.exp(logk), parity),
+        bounds=(math.log(lo), math.log(hi)),
+        method="bounded",
+        options={"xatol": 1e-6},
+    )
+    k, sigma = math.exp(res.x), -float(res.fun)
+    if sigma < rates[i]:  # the scan point itself was better (edge of the scan)
+        k, sigma = float(K_SCAN[i]), float(rates[i])
+    return FastestMode(op.ci, op.m, sigma, k, parity)
+
+
+def fastest_modes(
+    ci: float, m: float, n: int = DEFAULT_POINTS, parities: tuple[str, ...] = PARITIES
+) -> dict[str, FastestMode]:
+    """The fastest mode of each parity at one (CI, m), from one collocation operator."""
+    op = StripeOperator.build(ci, m, n)
+    return {parity: _fastest(op, parity) for parity in parities}
+
+
 def fastest_mode(
     ci: float, m: float, n: int = DEFAULT_POINTS, parities: tuple[str, ...] = PARITIES
 ) -> FastestMode:
-    """max over k (and parity) of the growth rate: a scan of :data:`K_SCAN`, then a bounded
-    search between the scan's neighbours of its best point (the maximum is smooth in k)."""
-    op = StripeOperator.build(ci, m, n)
-    best = None
-    for parity in parities:
-        rates = np.array([op.growth_rate(k, parity) for k in K_SCAN])
-        i = int(np.argmax(rates))
-        lo, hi = K_SCAN[max(i - 1, 0)], K_SCAN[min(i + 1, K_SCAN.size - 1)]
-        res = minimize_scalar(
-            lambda logk, p=parity: -op.growth_rate(math.exp(logk), p),
-            bounds=(math.log(lo), math.log(hi)),
-            method="bounded",
-            options={"xatol": 1e-6},
-        )
-        k, sigma = math.exp(res.x), -float(res.fun)
-        if sigma < rates[i]:  # the scan point itself was better (edge of the scan)
-            k, sigma = float(K_SCAN[i]), float(rates[i])
-        if best is None or sigma > best.sigma:
-            best = FastestMode(ci, m, sigma, k, parity)
-    return best
+    """The fastest mode over k and the given parities (the first listed wins a tie)."""
+    return max(fastest_modes(ci, m, n, parities).values(), key=lambda mode: mode.sigma)
 
 
 def critical_ci(
