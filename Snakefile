@@ -48,6 +48,7 @@ localrules:
     lem_params,
     ocn_params,
     claims_table,
+    stability_critical,
     fig1_surface_3d,
     fig2_lem_ci_sweep,
     fig3_ocn_gamma,

@@ -78,6 +78,16 @@ stability:
     ci_curve: [10, 15, 20, 25, 30, 33, 35, 36, 37, 38, 39, 40, 42, 45, 50, 60, 70, 100]
     points: 64
     domain: long
+  # The same threshold in the model as discretised (its D∞ routing and 5-point Laplacian), on a
+  # stripe of width l periodic in x: transients of small perturbations of the unchannelled
+  # state, at dx = l/99 (1.01 m) and l/199 (0.503 m).
+  discrete:
+    runs: # one entry per resolution; ci_curve: the CI values of figS6's discrete points
+      - { cells: 99, m: [0.5, 1.0, 1.5], ci_curve: [20, 25, 30] }
+      - { cells: 199, m: [1.0] } # the grid's effect (all three m: config/stability-full.yaml)
+    period: 2.0 # the long stripe is 2 l (wavelengths 2 l / n), then one-wavelength stripes
+    bracket: [20, 40]
+    t_end_curve: 0.4
 
 figures:
   formats: [pdf, png]

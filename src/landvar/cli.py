@@ -29,6 +29,14 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "stability_lsa",
         "continuum linear stability of the unchannelled stripe: CI_cr(m)",
     ),
+    "stability-discrete": (
+        "stability_discrete",
+        "CI_cr of the discrete unchannelled stripe (the LEM's scheme), by transients",
+    ),
+    "stability-critical": (
+        "stability_critical",
+        "CI_cr(m) from the continuum and the discrete model, in one file",
+    ),
     "figure": ("figure", "render one of the paper's figures from landvar netCDF files"),
 }
 

@@ -477,8 +477,42 @@ LAYOUTS: dict[str, FileLayout] = {
             "wavelength_lsa": ("m",),
             "parity_lsa": ("m",),
             "sigma_max_lsa": ("m", "ci"),
+            "ci_critical_lsa_dinf": ("m",),
+            "wavelength_lsa_dinf": ("m",),
+            "sigma_max_lsa_dinf": ("m", "ci"),
         },
         _params("m", "ci_curve", "points", "length"),
+    ),
+    # landvar stability-discrete: one (m, resolution); rates per tabulated CI
+    "stability-discrete": FileLayout(
+        "landvar stability-discrete",
+        {
+            "ci": ("ci",),
+            "ci_critical_discrete": (),
+            "wavelength_discrete": (),
+            "sigma_below": (),
+            "sigma_above": (),
+            "sigma_discrete": ("ci",),
+        },
+        ("m", "dx") + _params("m", "cells", "width", "period", "dt", "t_end", "seed"),
+    ),
+    # landvar stability-critical: CI_cr by every method, per m (and resolution)
+    "stability-critical": FileLayout(
+        "landvar stability-critical",
+        {
+            "m": ("m",),
+            "cells": ("cells",),
+            "dx": ("cells",),
+            "ci_critical_lsa": ("m",),
+            "ci_critical_lsa_coarse": ("m",),
+            "wavelength_lsa": ("m",),
+            "parity_lsa": ("m",),
+            "ci_critical_lsa_dinf": ("m",),
+            "wavelength_lsa_dinf": ("m",),
+            "ci_critical_discrete": ("m", "cells"),
+            "wavelength_discrete": ("m", "cells"),
+        },
+        _params("lsa", "discrete"),
     ),
     # landvar route
     "routing": FileLayout(

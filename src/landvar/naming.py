@@ -96,3 +96,10 @@ def ocn_case(lattice: str, gamma: float, sense: str, seed: int) -> str:
     if sense not in ("min", "max"):
         raise ValueError(f"sense must be 'min' or 'max', got {sense!r}")
     return f"{lattice}_gamma{format_real(gamma)}_{sense}_seed{int(seed)}"
+
+
+def stripe_case(m: float, cells: int) -> str:
+    """Case name of one discrete stripe threshold, e.g. ``stripe_m1_n99`` (99 cells across)."""
+    if isinstance(cells, bool) or int(cells) != cells or cells < 1:
+        raise ValueError(f"cells must be a positive integer, got {cells!r}")
+    return f"stripe_m{format_real(m)}_n{int(cells)}"

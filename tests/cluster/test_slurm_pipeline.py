@@ -57,11 +57,11 @@ RUN_TIMEOUT = 1200
 
 def cluster_config() -> dict:
     """The tiny config of the workflow tests with one run of each kind: 6 runs and the stripe's
-    stability analysis, 13 SLURM jobs.
+    two stability analyses, 14 SLURM jobs.
 
     A LEM run with K from CI on each domain (square, long), a D = 0 run, the K = 0 run, an OCN
-    minimisation and maximisation, and the continuum stability analysis, i.e. every non-local
-    rule on every kind of input. All 17
+    minimisation and maximisation, the continuum stability analysis and one discrete stripe
+    threshold, i.e. every non-local rule on every kind of input. All 17
     runs of the tiny config would make 34 SLURM jobs: each pays two snakemake start-ups besides
     landvar's own (~7 s of CPU per job in sacct's TotalCPU), and that run took 7 min on this
     project's 2 (busy) cores.
@@ -173,6 +173,7 @@ def test_every_nonlocal_job_ran_as_one_completed_slurm_job(runs: PipelineRuns) -
         "diagnose_lem",
         "diagnose_ocn",
         "stability_lsa",
+        "stability_discrete",
     }
 
     # sacct knows exactly the jobs snakemake submitted (all named after the run's id) ...
@@ -226,6 +227,7 @@ def test_slurm_jobs_ran_the_venvs_landvar_in_the_advised_environment(runs: Pipel
         "diagnose_lem": "diagnose",
         "diagnose_ocn": "diagnose",
         "stability_lsa": "stability-lsa",
+        "stability_discrete": "stability-discrete",
     }
     for job_id, record in runs.jobs.items():
         # slurm_comment: rule_<rule>, then _wildcards_<values> for a rule with wildcards
@@ -272,10 +274,11 @@ def test_slurm_outputs_equal_a_local_run(runs: PipelineRuns) -> None:
     n_lem = sum(1 for j in runs.planned if j.rule == "lem_steady_state")
     n_ocn = sum(1 for j in runs.planned if j.rule == "ocn_optimise")
     n_lsa = sum(1 for j in runs.planned if j.rule == "stability_lsa")
-    assert n_lsa == 1
-    # params, steady state / network and diagnostics of each run, the stability analysis and
-    # the claims table
-    assert len(files) == 3 * (n_lem + n_ocn) + n_lsa + 1
+    n_stripe = sum(1 for j in runs.planned if j.rule == "stability_discrete")
+    assert n_lsa == n_stripe == 1
+    # params, steady state / network and diagnostics of each run, the stability analyses, their
+    # merge and the claims table
+    assert len(files) == 3 * (n_lem + n_ocn) + n_lsa + n_stripe + 2
     for rel in files:
         ds = io.read_dataset(runs.slurm / rel)
         assert "params_sha256" in ds.attrs, rel

@@ -27,6 +27,7 @@ LEM = ["--nx", "9", "--ny", "9", "--dx", "1", "--m", "0.5", "--ci", "10", "--D",
 LEM += ["--U", "0.01"]
 OCN = ["--nx", "9", "--ny", "9", "--gamma", "0.5", "--sense", "min"]
 LSA = ["stability-lsa", "--m", "1", "--ci-curve", "10"]
+STRIPE = ["stability-discrete", "--m", "1", "--cells", "19", "--bracket", "15", "45"]
 
 
 def _write(ds, path: Path) -> str:
@@ -343,7 +344,7 @@ CASES = [
     (
         "claims-stability-wrong-kind",
         ["claims", "{d}", "--stability", "{d}", "--out", "{out}"],
-        ["--stability {d}", "expected 'stability-lsa'"],
+        ["--stability {d}", "'stability-lsa'", "'stability-critical'"],
     ),
     # stability-lsa
     (
@@ -375,6 +376,64 @@ CASES = [
         "lsa-no-sign-change",
         [*LSA, "--bracket", "1", "5", "--points", "16", "--out", "{out}"],
         ["m = 1", "does not change sign", "[1, 5]"],
+    ),
+    # stability-discrete and stability-critical
+    (
+        "stripe-cells-even",
+        [
+            "stability-discrete",
+            "--m",
+            "1",
+            "--cells",
+            "20",
+            "--bracket",
+            "15",
+            "45",
+            "--out",
+            "{out}",
+        ],
+        ["--cells 20: must be odd"],
+    ),  # fmt: skip
+    (
+        "stripe-bracket-reversed",
+        [
+            "stability-discrete",
+            "--m",
+            "1",
+            "--cells",
+            "19",
+            "--bracket",
+            "45",
+            "15",
+            "--out",
+            "{out}",
+        ],
+        ["--bracket 45 15: need 0 < low < high"],
+    ),  # fmt: skip
+    (
+        "stripe-scan-reversed",
+        [*STRIPE, "--scan", "0.6", "0.3", "0.01", "--out", "{out}"],
+        ["--scan 0.6 0.3 0.01", "FROM < TO"],
+    ),
+    (
+        "stripe-dt-too-long",
+        [*STRIPE, "--dt", "0.1", "--t-end", "1", "--out", "{out}"],
+        ["--dt 0.1", "1/20 of the run"],
+    ),
+    (
+        "stripe-margin-one",
+        [*STRIPE, "--margin", "1", "--out", "{out}"],
+        ["--margin 1: must be in (0, 1)"],
+    ),
+    (
+        "critical-wrong-kind",
+        ["stability-critical", "--lsa", "{d}", "--discrete", "{d}", "--out", "{out}"],
+        ["--lsa {d}", "expected 'stability-lsa'"],
+    ),
+    (
+        "critical-out-is-input",
+        ["stability-critical", "--lsa", "{d}", "--discrete", "{d}", "--out", "{d}"],
+        ["--out {d}", "is also an input"],
     ),
     # output paths
     (

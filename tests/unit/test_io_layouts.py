@@ -38,6 +38,13 @@ def files(tmp_path_factory) -> dict[str, Path]:
         ["route", "--elevation", f["lem"], "--out", f["routing"]],
         ["stability-lsa", "--m", "1", "--ci-curve", "40", "--points", "16"]
         + ["--out", f["stability-lsa"]],
+        # a coarse stripe (19 cells): the layout, not the number, is what is tested here
+        ["stability-discrete", "--m", "1", "--cells", "19", "--bracket", "15", "45"]
+        + ["--dt", "2e-2", "--t-end", "0.4", "--scan", "0.2", "0.6", "0.02"]
+        + ["--ci-curve", "20", "--dt-curve", "1e-2", "--t-end-curve", "0.2"]
+        + ["--out", f["stability-discrete"]],
+        ["stability-critical", "--lsa", f["stability-lsa"]]
+        + ["--discrete", f["stability-discrete"], "--out", f["stability-critical"]],
     ]
     for argv in steps:
         assert main([str(a) for a in argv]) == 0, argv
@@ -54,6 +61,8 @@ def test_every_kind_has_a_writer_and_a_layout(files) -> None:
         "claims",
         "routing",
         "stability-lsa",
+        "stability-discrete",
+        "stability-critical",
     }
     for name, path in files.items():
         ds = io.read_dataset(path, kind=_kind_of(name))  # the writer meets its own layout

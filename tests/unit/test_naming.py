@@ -9,6 +9,7 @@ from landvar.naming import (
     lem_d0_case,
     lem_k0_case,
     ocn_case,
+    stripe_case,
     parse_number,
 )
 
@@ -73,3 +74,10 @@ def test_case_names() -> None:
 def test_bad_values(call) -> None:
     with pytest.raises(ValueError):
         call()
+
+
+def test_stripe_case_names_m_and_cells():
+    assert stripe_case(1.0, 99) == "stripe_m1_n99"
+    assert stripe_case(0.5, 199) == "stripe_m0.5_n199"
+    with pytest.raises(ValueError, match="cells"):
+        stripe_case(1.0, 0)

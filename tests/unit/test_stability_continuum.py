@@ -9,7 +9,7 @@ import scipy.linalg
 from scipy.special import dawsn
 
 from landvar.stability import StripeOperator, critical_ci, fastest_mode
-from landvar.stability.continuum import chebyshev_matrices
+from landvar.stability.continuum import DINF_TURNING, chebyshev_matrices
 from landvar.variational.closed_forms import stripe_profile
 
 
@@ -40,7 +40,7 @@ def test_without_erosion_the_rates_are_pure_diffusion(parity, mode):
         assert op.growth_rate(k, parity) == pytest.approx(-((mode * math.pi) ** 2) - k**2, rel=1e-8)
 
 
-def _finite_difference_rate(ci, m, k, parity, n):
+def _finite_difference_rate(ci, m, k, parity, n, turning=1.0):
     """Same equations on a uniform grid: 2nd-order central differences, trapezoid β."""
     h = 0.5 / n
     xi = np.arange(n + 1) * h
@@ -62,7 +62,7 @@ def _finite_difference_rate(ci, m, k, parity, n):
     for j in range(1, size):
         trap[j, : j + 1] = h
         trap[j, 0] = trap[j, j] = h / 2
-    beta = -(k**2) * trap * w[None, :]
+    beta = -turning * k**2 * trap * w[None, :]
     if parity == "odd":
         beta = beta - np.outer(np.ones(size), d1[0])
     a = d2 - k**2 * np.eye(size) + ci * (xi**m)[:, None] * d1 - ci * m * g[:, None] * beta
@@ -73,17 +73,23 @@ def _finite_difference_rate(ci, m, k, parity, n):
 
 
 @pytest.mark.parametrize(
-    "ci,m,k,parity",
-    [(37.0, 1.0, 14.5, "odd"), (100.0, 0.5, 30.0, "even"), (60.0, 1.5, 12.0, "odd")],
+    "ci,m,k,parity,turning",
+    [
+        (37.0, 1.0, 14.5, "odd", 1.0),
+        (100.0, 0.5, 30.0, "even", 1.0),
+        (60.0, 1.5, 12.0, "odd", 1.0),
+        (28.0, 1.0, 13.0, "even", DINF_TURNING),
+    ],
 )
-def test_collocation_matches_an_independent_finite_difference_solve(ci, m, k, parity):
+def test_collocation_matches_an_independent_finite_difference_solve(ci, m, k, parity, turning):
     # Richardson-extrapolated 2nd-order FD (n = 200, 400) against collocation with 96 points.
     # What remains after extrapolation is the FD's higher-order error: 2e-8, 1.4e-8 and 5e-7
-    # of the rate scale max(|σ|, π²) for the three cases (measured); 1e-5 is 20x the largest.
-    coarse = _finite_difference_rate(ci, m, k, parity, 200)
-    fine = _finite_difference_rate(ci, m, k, parity, 400)
+    # of the rate scale max(|σ|, π²) for the first three cases (measured); 1e-5 is 20x the
+    # largest. The last case checks that the turning factor enters both the same way.
+    coarse = _finite_difference_rate(ci, m, k, parity, 200, turning)
+    fine = _finite_difference_rate(ci, m, k, parity, 400, turning)
     extrapolated = fine + (fine - coarse) / 3
-    spectral = StripeOperator.build(ci, m).growth_rate(k, parity)
+    spectral = StripeOperator.build(ci, m, turning=turning).growth_rate(k, parity)
     assert abs(spectral - extrapolated) <= 1e-5 * max(abs(spectral), math.pi**2)
 
 
@@ -119,3 +125,35 @@ def test_critical_ci_is_where_the_fastest_rate_vanishes():
         critical_ci(1.0, n=24, bracket=(1.0, 5.0))
     with pytest.raises(ValueError, match="parity"):
         StripeOperator.build(10.0, 1.0, 24).growth_rate(1.0, "both")
+
+
+def test_the_dinf_turning_factor_is_the_routing_small_angle_response():
+    # A plane draining at angle r from due south: D∞ sends r / (π/4) of each node's flow to the
+    # south-east diagonal, one cell to the side, so the mean lateral step per row is (4/π) r
+    # where the flow itself moves tan r. The ratio tends to DINF_TURNING as r -> 0; at
+    # r = 1e-3 the two differ by r²/3 relative (tan r = r + r³/3).
+    from landvar.grid import RasterGrid
+    from landvar.routing import route_dinf
+
+    for r in (1e-3, 1e-2):
+        y, x = np.mgrid[0:9, 0:9].astype(float)
+        z = 100.0 + math.cos(r) * y - math.sin(r) * x  # falls towards -y and +x
+        routing = route_dinf(z, RasterGrid(9, 9, 1.0))
+        i = 4 * 9 + 4
+        lateral = sum(
+            p
+            for j, p in zip(routing.receivers[i], routing.proportions[i], strict=True)
+            if j >= 0 and j % 9 != 4
+        )
+        assert lateral / math.tan(r) == pytest.approx(DINF_TURNING, rel=r**2)
+
+
+def test_turning_strengthens_the_area_feedback_only():
+    # at k -> 0 the feedback vanishes (it is proportional to k²), so any turning gives the same
+    # rate there; at the critical wavenumber a stronger turning destabilises
+    op1 = StripeOperator.build(30.0, 1.0, 48)
+    op2 = StripeOperator.build(30.0, 1.0, 48, turning=DINF_TURNING)
+    assert op2.growth_rate(1e-4, "even") == pytest.approx(op1.growth_rate(1e-4, "even"), rel=1e-7)
+    assert op2.growth_rate(13.0, "even") > op1.growth_rate(13.0, "even")
+    with pytest.raises(ValueError, match="turning"):
+        StripeOperator.build(30.0, 1.0, 48, turning=0.0)

@@ -331,6 +331,36 @@ CASES = [
         ("stability.continuum.m[0]", "0"),
         setter("stability", "continuum", "m", [0, 1.5]),
     ),
+    Case(
+        "stripe-cells-even",
+        ("stability.discrete.runs[0].cells", "20", "odd"),
+        setter("stability", "discrete", "runs", [{"cells": 20, "m": [1.5]}]),
+    ),
+    Case(
+        "stripe-m-not-in-continuum",
+        ("stability.discrete.runs[0].m", "1.0", "stability.continuum.m"),
+        setter("stability", "discrete", "runs", [{"cells": 19, "m": [1.0]}]),
+    ),
+    Case(
+        "stripe-cells-twice",
+        ("stability.discrete.runs[1].cells", "19", "second entry"),
+        setter("stability", "discrete", "runs", [{"cells": 19, "m": [1.5]}] * 2),
+    ),
+    Case(
+        "stripe-bracket-reversed",
+        ("stability.discrete.bracket", "low < high"),
+        setter("stability", "discrete", "bracket", [45, 15]),
+    ),
+    Case(
+        "stripe-without-continuum",
+        ("stability.discrete needs stability.continuum",),
+        deleter("stability", "continuum"),
+    ),
+    Case(
+        "stripe-unknown-key",
+        ("stability.discrete.runs[0]", "cels"),
+        setter("stability", "discrete", "runs", [{"cels": 19, "m": [1.5]}]),
+    ),
     # --- grids too large for one job (landvar.resources)
     Case(
         "lem-grid-huge",

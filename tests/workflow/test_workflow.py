@@ -75,9 +75,11 @@ def test_dry_run_lists_the_expected_jobs(tmp_path: Path) -> None:
     n_ocn = len(cfg["ocn"]["runs"])
     assert counts["lem_params"] == counts["lem_steady_state"] == counts["diagnose_lem"] == n_lem
     assert counts["ocn_params"] == counts["ocn_optimise"] == counts["diagnose_ocn"] == n_ocn
-    for rule in ("claims_table", "stability_lsa", *FIGURE_RULES, "all"):
+    n_stripe = sum(len(r["m"]) for r in cfg["stability"]["discrete"]["runs"])
+    assert counts["stability_discrete"] == n_stripe
+    for rule in ("claims_table", "stability_lsa", "stability_critical", *FIGURE_RULES, "all"):
         assert counts[rule] == 1, rule
-    assert sum(counts.values()) == 3 * n_lem + 3 * n_ocn + 14
+    assert sum(counts.values()) == 3 * n_lem + 3 * n_ocn + n_stripe + 15
 
 
 def _resources_at(tmp_path: Path, n: int) -> dict[str, dict[str, int | str]]:
@@ -145,7 +147,7 @@ def test_full_run_outputs(finished_run: Path) -> None:
     claims = (finished_run / "figures" / "claims.md").read_text()
     assert "| Claim | Paper | Measured | Tolerance | Verdict |" in claims
     # the stability rows are measured from the continuum analysis and the steady states' spectra
-    for claim in ("steady-states-stable", "ci-critical-trend"):
+    for claim in ("steady-states-stable", "ci-critical-m1", "ci-critical-trend"):
         row = next(line for line in claims.splitlines() if f"**{claim}**" in line)
         assert "not measured" not in row, row
     for log in (finished_run / "logs").rglob("*.log"):
@@ -172,7 +174,8 @@ def test_deleting_one_steady_state_reruns_it_and_its_dependents(
     # depends on them: here the long domain's CI length changes its two runs' K. The
     # supplementary figures S1-S3 read the diagnostics of every eroding run (S2/S3 select the
     # ones they show with the claims' own predicates), so they rerun too; S4 (K = 0) does not.
-    # The stripe analysis takes its width l from the long domain, so it and S6 rerun as well.
+    # The stripe analyses take their width l from the long domain, so they, their merge and S6
+    # rerun as well.
     cfg = yaml.safe_load((work / "config" / "config.yaml").read_text())
     cfg["domains"]["long"]["length"] = 90.0
     (work / "config" / "config.yaml").write_text(yaml.safe_dump(cfg))
@@ -186,6 +189,8 @@ def test_deleting_one_steady_state_reruns_it_and_its_dependents(
         "figS2_second_variation": 1,
         "figS3_dual_perturbations": 1,
         "stability_lsa": 1,
+        "stability_discrete": 1,
+        "stability_critical": 1,
         "figS6_channelization_threshold": 1,
         "all": 1,
     }

@@ -13,7 +13,7 @@ from snakemake.utils import validate
 
 from landvar import resources
 from landvar.config import ConfigError, check_finite, check_schema, load_schema
-from landvar.naming import lem_case, lem_d0_case, lem_k0_case, ocn_case
+from landvar.naming import lem_case, lem_d0_case, lem_k0_case, ocn_case, stripe_case
 from landvar.sources import command_hash
 
 # The interpreter running Snakemake has landvar installed; jobs use the same one.
@@ -59,6 +59,32 @@ if _lsa:
     _require(
         _lsa["domain"] in config["domains"],
         f"stability.continuum.domain = {_lsa['domain']!r}: not a key of domains",
+    )
+_stripe = config["stability"].get("discrete")
+if _stripe:
+    _require(
+        _lsa, "stability.discrete needs stability.continuum (its width l and the merge)"
+    )
+    _seen = set()
+    for _k, _res in enumerate(_stripe["runs"]):
+        _where = f"stability.discrete.runs[{_k}]"
+        _require(
+            _res["cells"] % 2 == 1,
+            f"{_where}.cells = {_res['cells']}: must be odd (the divide falls between two rows)",
+        )
+        _require(
+            _res["cells"] not in _seen,
+            f"{_where}.cells = {_res['cells']}: a second entry for this resolution",
+        )
+        _seen.add(_res["cells"])
+        for _m in _res["m"]:
+            _require(
+                _m in _lsa["m"],
+                f"{_where}.m: {_m!r} is not one of stability.continuum.m",
+            )
+    _require(
+        _stripe["bracket"][0] < _stripe["bracket"][1],
+        f"stability.discrete.bracket = {_stripe['bracket']}: need low < high",
     )
 for _i, _run in enumerate(config["ocn"]["runs"]):
     _require(
@@ -344,6 +370,73 @@ def stability_lsa_args(wildcards):
     )
 
 
+#: the discrete thresholds, one file per (m, cells), and their merge with the continuum's
+STRIPE_CASES = (
+    {
+        stripe_case(m, r["cells"]): {
+            "m": m,
+            "cells": r["cells"],
+            "ci_curve": r.get("ci_curve", []),
+        }
+        for r in _stripe["runs"]
+        for m in r["m"]
+    }
+    if _stripe
+    else {}
+)
+STABILITY_CRITICAL = "results/stability/ci_critical.nc"
+HAS_STABILITY_CRITICAL = bool(_stripe)
+
+
+def stripe_path(case):
+    return f"results/stability/{case}.nc"
+
+
+def stability_discrete_args(wildcards):
+    """Options of ``landvar stability-discrete`` for one (m, cells) from stability.discrete."""
+    case = STRIPE_CASES[wildcards.case]
+    d = config["stability"]["discrete"]
+    width = config["domains"][config["stability"]["continuum"]["domain"]]["length"]
+    curve = case["ci_curve"]
+    entries = {
+        "m": case["m"],
+        "cells": case["cells"],
+        "width": width,
+        "D": config["lem"]["D"],
+        "U": config["lem"]["U"],
+        "ci_curve": curve,
+        **{
+            k: d[k]
+            for k in (
+                "period",
+                "bracket",
+                "scan",
+                "rtol",
+                "dt",
+                "t_end",
+                "dt_curve",
+                "t_end_curve",
+                "seed",
+            )
+        },
+    }
+    digest = case_config_hash({"stability": entries}, "stability")
+    return (
+        f"--m {case['m']} --cells {case['cells']} --width {width} --period {d['period']}"
+        f" --bracket {d['bracket'][0]} {d['bracket'][1]}"
+        f" --scan {' '.join(str(v) for v in d['scan'])} --rtol {d['rtol']}"
+        + (f" --ci-curve {' '.join(str(c) for c in curve)}" if curve else "")
+        + f" --dt {d['dt']} --t-end {d['t_end']} --dt-curve {d['dt_curve']}"
+        f" --t-end-curve {d['t_end_curve']} --seed {d['seed']}"
+        f" --D {config['lem']['D']} --U {config['lem']['U']} --config-sha256 {digest}"
+    )
+
+
+def stability_results():
+    """What the claims and figS6 read: the continuum file, and the merge when there is one."""
+    return [STABILITY_LSA] + ([STABILITY_CRITICAL] if HAS_STABILITY_CRITICAL else [])
+
+
 def figure_paths(stem):
     return [f"figures/{stem}.{fmt}" for fmt in config["figures"]["formats"]]
 
@@ -474,7 +567,7 @@ def _figS6_inputs():
         "figures.supplementary lists figS6_channelization_threshold, which needs"
         " stability.continuum",
     )
-    return [STABILITY_LSA]
+    return stability_results()
 
 
 PAPER_FIGURES = {
@@ -589,6 +682,8 @@ INTERMEDIATES = (
     + [diagnostics_path(n) for n in [*LEM_CASES, *OCN_CASES]]
     + ["results/claims.nc"]
     + ([STABILITY_LSA] if _lsa else [])
+    + [stripe_path(c) for c in STRIPE_CASES]
+    + ([STABILITY_CRITICAL] if HAS_STABILITY_CRITICAL else [])
 )
 ALL_TARGETS = (
     [p for stem in FIGURE_INPUTS for p in figure_paths(stem)]

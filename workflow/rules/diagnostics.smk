@@ -46,7 +46,7 @@ rule claims_table:
     input:
         diagnostics=[diagnostics_path(c) for c in LEM_CASES]
         + [diagnostics_path(n) for n in OCN_CASES],
-        stability=[STABILITY_LSA] if HAS_STABILITY_LSA else [],
+        stability=stability_results()[-1:] if HAS_STABILITY_LSA else [],
     output:
         table="results/claims.nc",
         markdown=report(
@@ -63,7 +63,9 @@ rule claims_table:
     params:
         landvar=LANDVAR,
         code=command_hash("claims"),
-        stability=f"--stability {STABILITY_LSA}" if HAS_STABILITY_LSA else "",
+        stability=(
+            f"--stability {stability_results()[-1]}" if HAS_STABILITY_LSA else ""
+        ),
     shell:
         "{params.landvar} claims {input.diagnostics} {params.stability} --out {output.table}"
         " --markdown {output.markdown} > {log} 2>&1"

@@ -295,6 +295,88 @@ properties:
             type: string
             description: Domain whose `length` is the stripe width l (for the wavelength in m).
             default: long
+      discrete:
+        type: object
+        description: >-
+          Channelization threshold of the LEM's own discrete scheme (landvar
+          stability-discrete): per m and resolution, the CI where small perturbations of the
+          x-invariant stripe steady state start to grow, on a stripe periodic in x of the
+          continuum block's width l, by transient runs. Needs stability.continuum (merged with
+          it into results/stability/ci_critical.nc).
+        additionalProperties: false
+        required: [runs, bracket]
+        properties:
+          runs:
+            type: array
+            minItems: 1
+            description: One entry per resolution.
+            items:
+              type: object
+              additionalProperties: false
+              required: [cells, m]
+              properties:
+                cells:
+                  type: integer
+                  minimum: 3
+                  description: >-
+                    Cells across the stripe, odd so that the divide falls between two rows;
+                    dx = l / cells (99: 1.01 m, 199: 0.503 m).
+                m:
+                  $ref: "#/$defs/number_list"
+                  items: { $ref: "#/$defs/positive_number" }
+                  description: Area exponents m (each one of stability.continuum.m).
+                ci_curve:
+                  type: array
+                  items: { $ref: "#/$defs/positive_number" }
+                  uniqueItems: true
+                  description: CI values at which the growth rate is tabulated (figS6 points).
+                  default: []
+          period:
+            $ref: "#/$defs/positive_number"
+            description: Length of the periodic stripe in widths l (sets the wavelengths it holds).
+            default: 2.0
+          bracket:
+            type: array
+            items: { $ref: "#/$defs/positive_number" }
+            minItems: 2
+            maxItems: 2
+            description: CI interval searched for the threshold (the rate must change sign).
+          scan:
+            type: array
+            items: { $ref: "#/$defs/positive_number" }
+            minItems: 3
+            maxItems: 3
+            description: >-
+              One-wavelength stripes scanned for the fastest period at the long stripe's
+              threshold: from, to, step, in widths l.
+            default: [0.3, 0.6, 0.01]
+          rtol:
+            type: number
+            exclusiveMinimum: 0
+            exclusiveMaximum: 0.1
+            description: Relative tolerance of CI_cr.
+            default: 1.0e-3
+          dt:
+            $ref: "#/$defs/positive_number"
+            description: Step of the threshold runs [l^2/D] (CI_cr does not depend on it).
+            default: 5.0e-3
+          t_end:
+            $ref: "#/$defs/positive_number"
+            description: Length of each threshold run [l^2/D].
+            default: 1.0
+          dt_curve:
+            $ref: "#/$defs/positive_number"
+            description: Coarser of the two steps of the tabulated rates [l^2/D].
+            default: 1.0e-3
+          t_end_curve:
+            $ref: "#/$defs/positive_number"
+            description: Length of each tabulated run [l^2/D].
+            default: 0.5
+          seed:
+            type: integer
+            minimum: 0
+            description: Seed of the random perturbation.
+            default: 0
 
   figures:
     type: object

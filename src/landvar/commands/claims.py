@@ -16,7 +16,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="claims netCDF (one row per claim)")
     parser.add_argument("--markdown", help="also write the table as Markdown here")
     parser.add_argument(
-        "--stability", help="continuum stability analysis written by `landvar stability-lsa`"
+        "--stability",
+        help="channelization threshold: `landvar stability-critical`'s file (continuum and "
+        "discrete) or `landvar stability-lsa`'s (continuum only)",
     )
 
 
@@ -60,7 +62,9 @@ def run(args: argparse.Namespace) -> int:
     if excluded:
         log.warning("left out %d unconverged steady state(s): %s", len(excluded), excluded)
     if args.stability:
-        lsa = inputs.read(args.stability, kind="stability-lsa", option="--stability")
+        lsa = inputs.read(
+            args.stability, kind=("stability-lsa", "stability-critical"), option="--stability"
+        )
         record = {name: np.asarray(var.values) for name, var in lsa.variables.items()}
         diags.append({**record, "kind": "stability-lsa"})
     rows = evaluate(diags)

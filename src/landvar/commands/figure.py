@@ -3,7 +3,8 @@
 Figures only read results; the little they compute (routing of a surface for Fig. 4, the fixed
 exceedance fit for Fig. 5, mean profiles for Fig. 6) is display work on the stored fields. The
 supplementary figures figS1–figS4 (variational checks) read ``landvar diagnose`` files only,
-figS6 (the channelization threshold) a ``landvar stability-lsa`` file.
+figS6 (the channelization threshold) a ``landvar stability-lsa`` file and optionally, after it,
+the ``landvar stability-critical`` file with the discrete model's thresholds.
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ FIGURES = (
 )  # fmt: skip
 
 #: figures drawn from exactly one input
-SINGLE = ("fig1", "fig4", "figS6")
+SINGLE = ("fig1", "fig4")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -109,8 +110,11 @@ def check_input_count(args: argparse.Namespace) -> None:
     """Figures drawn from one input take exactly one; fig5 takes pairs."""
     n = len(args.inputs)
     if args.figure in SINGLE and n != 1:
-        what = "a stability-lsa file" if args.figure == "figS6" else "a LEM steady state"
-        raise ValueError(f"{args.figure} takes one input ({what}), got {n}")
+        raise ValueError(f"{args.figure} takes one input (a LEM steady state), got {n}")
+    if args.figure == "figS6" and n > 2:
+        raise ValueError(
+            f"figS6 takes a stability-lsa file and optionally a stability-critical file, got {n}"
+        )
     if args.figure == "fig5" and n % 2:
         raise ValueError(
             f"fig5 takes pairs of inputs (LEM steady state, then its OCN), got {n} inputs"
@@ -297,5 +301,8 @@ def _figS6(args):
     from landvar.plotting.stability import figure_channelization_threshold
 
     lsa = inputs.read(args.inputs[0], kind="stability-lsa")
+    critical = None
+    if len(args.inputs) > 1:
+        critical = inputs.read(args.inputs[1], kind="stability-critical")
     with _drawing(args):
-        return figure_channelization_threshold(lsa)
+        return figure_channelization_threshold(lsa, critical)

@@ -3,7 +3,9 @@
 For each m: the critical channelization index CI_cr (where the fastest perturbation of the 1-D
 hillslope stops decaying), its wavenumber, wavelength and parity, CI_cr again with half the
 collocation points (the refinement check), and the fastest growth rate of each parity at the
-CI values of ``--ci-curve`` (``landvar.stability.continuum``).
+CI values of ``--ci-curve`` (``landvar.stability.continuum``); and the same with D-infinity's
+small-angle turning of the area flux (``*_lsa_dinf``, ``turning = 4/π``), the continuum limit of
+the discrete model.
 """
 
 from __future__ import annotations
@@ -32,6 +34,10 @@ METADATA = {
     "sigma_max_odd_lsa": ("1", _RATE + ", odd about the divide"),
     "wavenumber_even_lsa": ("1", "wavenumber k l of the fastest even perturbation"),
     "wavenumber_odd_lsa": ("1", "wavenumber k l of the fastest odd perturbation"),
+    "ci_critical_lsa_dinf": ("1", "critical CI, continuum theory with D-infinity's turning 4/pi"),
+    "wavelength_lsa_dinf": ("m", "wavelength of the critical mode with D-infinity's turning"),
+    "parity_lsa_dinf": ("1", "parity of that critical mode about the divide"),
+    "sigma_max_lsa_dinf": ("1", _RATE + ", with D-infinity's turning 4/pi"),
 }
 
 
@@ -91,25 +97,32 @@ def run(args: argparse.Namespace) -> int:
 
     from landvar import io
     from landvar.stability import critical_ci, fastest_modes
-    from landvar.stability.continuum import PARITIES
+    from landvar.stability.continuum import DINF_TURNING, PARITIES, fastest_mode
 
     ms = np.asarray(args.m, dtype=float)
     curve = np.asarray(sorted(args.ci_curve), dtype=float)
-    crit, coarse = [], []
+    crit, coarse, dinf = [], [], []
+    rates_dinf = np.empty((ms.size, curve.size))
     rates = {p: np.empty((ms.size, curve.size)) for p in PARITIES}
     waves = {p: np.empty((ms.size, curve.size)) for p in PARITIES}
     for i, m in enumerate(ms):
         start = time.perf_counter()
         crit.append(critical_ci(m, args.points, tuple(args.bracket)))
         coarse.append(critical_ci(m, args.points // 2, tuple(args.bracket)).ci)
+        dinf.append(critical_ci(m, args.points, tuple(args.bracket), turning=DINF_TURNING))
         for j, ci in enumerate(curve):
             for parity, mode in fastest_modes(ci, m, args.points).items():
                 rates[parity][i, j], waves[parity][i, j] = mode.sigma, mode.k
+            rates_dinf[i, j] = fastest_mode(ci, m, args.points, turning=DINF_TURNING).sigma
         c = crit[-1]
         log.info(
             "m = %g: CI_cr = %.6g (%s, k l = %.4g, wavelength %.4g m; %d points: %.6g) in %.1f s",
             m, c.ci, c.parity, c.k, c.wavelength * args.length, args.points // 2, coarse[-1],
             time.perf_counter() - start,
+        )  # fmt: skip
+        log.info(
+            "m = %g, D-infinity turning 4/pi: CI_cr = %.6g (%s, wavelength %.4g m)",
+            m, dinf[-1].ci, dinf[-1].parity, dinf[-1].wavelength * args.length,
         )  # fmt: skip
     best = np.maximum(rates["even"], rates["odd"])
     dims_m, dims_mc = ("m",), ("m", "ci")
@@ -125,6 +138,10 @@ def run(args: argparse.Namespace) -> int:
             "sigma_max_odd_lsa": (dims_mc, rates["odd"]),
             "wavenumber_even_lsa": (dims_mc, waves["even"]),
             "wavenumber_odd_lsa": (dims_mc, waves["odd"]),
+            "ci_critical_lsa_dinf": (dims_m, np.array([c.ci for c in dinf])),
+            "wavelength_lsa_dinf": (dims_m, np.array([c.wavelength * args.length for c in dinf])),
+            "parity_lsa_dinf": (dims_m, np.array([c.parity for c in dinf], dtype=str)),
+            "sigma_max_lsa_dinf": (dims_mc, rates_dinf),
         },
         coords={"m": ("m", ms), "ci": ("ci", curve)},
         attrs={"title": "continuum linear stability of the unchannelled stripe"},

@@ -15,7 +15,12 @@ when the residual of the steady-state equation satisfies ``max|R| <= tol * U``.
 from landvar.lem.params import LEMParams
 from landvar.lem.policy import SolverPolicy
 from landvar.lem.result import LEMResult, params_from_dataset
-from landvar.lem.solver import initial_surface, solve_steady_state, steady_state_residual
+from landvar.lem.solver import (
+    initial_surface,
+    routed_residual,
+    solve_steady_state,
+    steady_state_residual,
+)
 from landvar.lem.spectrum import Spectrum, steady_state_spectrum
 
 __all__ = [
@@ -25,6 +30,7 @@ __all__ = [
     "Spectrum",
     "initial_surface",
     "params_from_dataset",
+    "routed_residual",
     "solve_steady_state",
     "steady_state_residual",
     "steady_state_spectrum",

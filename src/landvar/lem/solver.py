@@ -64,6 +64,8 @@ from landvar.lem._state import (
 from landvar.lem.params import LEMParams
 from landvar.lem.policy import SolverPolicy
 from landvar.lem.result import LEMResult
+from landvar.routing import FlowRouting
+from landvar.routing.dinf import FACET_CARDINAL_OFFSET, FACET_DIAGONAL_OFFSET
 
 #: Separates the kicks' random stream from the initial surface's.
 KICK_STREAM = 0x6B69636B
@@ -121,6 +123,38 @@ def steady_state_residual(elevation: ArrayLike, params: LEMParams) -> NDArray[np
     h = _initial(params, elevation)
     state = evaluate(h, params, Operators.build(params.grid), strict=True)
     return state.f.reshape(params.grid.shape)
+
+
+def routed_residual(
+    elevation: ArrayLike,
+    grid: RasterGrid,
+    routing: FlowRouting,
+    area: ArrayLike,
+    *,
+    D: float,
+    K: float,
+    U: float,
+    m: float,
+    signed: bool = False,
+) -> NDArray[np.float64]:
+    """Residual ``D lap(h) - K a^m S + U`` [m/yr] with a given routing and contributing area.
+
+    The same discrete operator as :func:`steady_state_residual` (5-point Laplacian, the slope of
+    each node's routed facet, ``a = A / dx``), for callers that route or accumulate differently
+    (e.g. a grid that wraps, :mod:`landvar.stability.discrete`). ``routing`` supplies the facets
+    on ``grid``; ``area`` [m^2] is the contributing area of every node. 0 on edge nodes.
+    """
+    h = np.ascontiguousarray(elevation, dtype=np.float64).ravel()
+    am = (np.ascontiguousarray(area, dtype=np.float64).ravel() / grid.dx) ** m
+    nx = grid.nx
+    fc = FACET_CARDINAL_OFFSET.astype(np.int64)
+    fd = FACET_DIAGONAL_OFFSET.astype(np.int64)
+    off_c = np.ascontiguousarray(fc[:, 0] * nx + fc[:, 1])
+    off_d = np.ascontiguousarray(fd[:, 0] * nx + fd[:, 1])
+    out = _kernels.residual(
+        h, grid.ny, nx, grid.dx, D, K, U, am, routing.facet, off_c, off_d, signed
+    )
+    return out.reshape(grid.shape)
 
 
 class _Run:

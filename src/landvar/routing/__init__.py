@@ -11,6 +11,7 @@
 from landvar.routing.dinf import (
     FlowRouting,
     accumulate,
+    accumulate_graph,
     contributing_area,
     route_dinf,
     specific_catchment_area,
@@ -20,6 +21,7 @@ from landvar.routing.dinf import (
 __all__ = [
     "FlowRouting",
     "accumulate",
+    "accumulate_graph",
     "contributing_area",
     "route_dinf",
     "specific_catchment_area",

@@ -228,6 +228,40 @@ def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
     )
 
 
+def accumulate_graph(
+    order: ArrayLike, receivers: ArrayLike, proportions: ArrayLike, source: ArrayLike
+) -> NDArray[np.float64]:
+    """Accumulate ``source`` down any flow graph: ``A_i = source_i + sum_j P_ji A_j``.
+
+    For graphs that :func:`route_dinf` does not build itself (e.g. a grid that wraps).
+
+    Parameters
+    ----------
+    order : int array, shape (N,)
+        Every node once, each before all of its receivers (e.g. by decreasing elevation).
+    receivers : int array, shape (N, w)
+        Flat receiver indices, ``-1`` after the last one of a node.
+    proportions : float array, shape (N, w)
+        Fraction of the node's flow sent to each receiver.
+    source : float array, shape (N,)
+        Local contribution of each node.
+    """
+    rec = np.ascontiguousarray(receivers, dtype=np.int64)
+    prop = np.ascontiguousarray(proportions, dtype=np.float64)
+    src = np.ascontiguousarray(source, dtype=np.float64).ravel()
+    idx = np.ascontiguousarray(order, dtype=np.int64).ravel()
+    n = src.size
+    if rec.ndim != 2 or rec.shape[0] != n or prop.shape != rec.shape:
+        raise ValueError(
+            f"receivers {rec.shape} and proportions {prop.shape} must both be (N, w), N = {n}"
+        )
+    if idx.size != n or not np.array_equal(np.sort(idx), np.arange(n)):
+        raise ValueError("order must list every node exactly once")
+    if rec.size and (rec.max() >= n or rec.min() < -1):
+        raise ValueError(f"receivers must be flat indices in [0, {n}) or -1")
+    return _kernels.accumulate_kernel(idx, rec, prop, src)
+
+
 def accumulate(routing: FlowRouting, source: ArrayLike) -> NDArray[np.float64]:
     """Accumulate ``source`` down the network: ``A_i = source_i + sum_j P_ji A_j``.
 

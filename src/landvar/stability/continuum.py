@@ -28,6 +28,14 @@ is solved densely. Beyond the fastest mode σ falls monotonically and is negativ
 feedback grows like k² too, but as a Volterra (causal, downslope) operator it offsets only part of
 the diffusive −k², so short waves are damped and the maximum over k is attained at finite k.
 
+**D-infinity's turning.** D∞ sends the fraction ``r / (π/4)`` of a node's flow to the diagonal
+neighbour, one cell to the side, when the flow turns by ``r`` from a cardinal direction; the
+mean lateral displacement per cell is ``(4/π) r``, not ``tan r ≈ r``. So on a lattice draining
+along its axes (the discrete unchannelled stripe) the area flux turns ``c = 4/π`` times as far as
+the flow, at every resolution: ``β' = −c k² ξ η / S``. ``turning`` is ``c`` (1: the continuum;
+:data:`DINF_TURNING`: the D∞ model's small-angle response), compared with the discrete model in
+:mod:`landvar.stability.discrete`.
+
 Dimensional values: growth rate ``σ D / l²`` [1/yr], wavelength ``2π l / k`` [m].
 """
 
@@ -45,6 +53,9 @@ from scipy.optimize import brentq, minimize_scalar
 from landvar.variational.closed_forms import stripe_profile
 
 PARITIES = ("even", "odd")
+
+#: small-angle ratio of D∞'s lateral area transfer to the flow's turning (module docstring)
+DINF_TURNING = 4.0 / math.pi
 
 #: collocation intervals on [0, ½] (polynomial degree); convergence is checked in the tests
 DEFAULT_POINTS = 96
@@ -91,9 +102,14 @@ class StripeOperator:
     slope: NDArray[np.float64]  # S(ξ)
     coupling: NDArray[np.float64]  # ξ^(m−1) S(ξ), 0 at the divide
     weight: NDArray[np.float64]  # ξ / S(ξ), 1 at the divide
+    turning: float = 1.0  # c: lateral area transfer per unit turning of the flow
 
     @classmethod
-    def build(cls, ci: float, m: float, n: int = DEFAULT_POINTS) -> StripeOperator:
+    def build(
+        cls, ci: float, m: float, n: int = DEFAULT_POINTS, turning: float = 1.0
+    ) -> StripeOperator:
+        if not (math.isfinite(turning) and turning > 0):
+            raise ValueError(f"turning must be finite and > 0, got {turning!r}")
         if not (math.isfinite(ci) and ci > 0):
             raise ValueError(f"ci must be finite and > 0, got {ci!r}")
         if not (math.isfinite(m) and m > 0):
@@ -105,7 +121,7 @@ class StripeOperator:
         coupling[inner] = xi[inner] ** (m - 1.0) * slope[inner]
         weight = np.ones_like(xi)
         weight[inner] = xi[inner] / slope[inner]
-        return cls(ci, m, xi, d1, d1 @ d1, integ, slope, coupling, weight)
+        return cls(ci, m, xi, d1, d1 @ d1, integ, slope, coupling, weight, turning)
 
     def matrices(self, k: float, parity: str) -> tuple[NDArray, NDArray]:
         """(A, B) of ``A η = σ B η`` at wavenumber ``k`` (nondimensional, k l)."""
@@ -114,8 +130,8 @@ class StripeOperator:
         n1 = self.xi.size
         ci, m = self.ci, self.m
         eye = np.eye(n1)
-        # β = β(0) − k² Q (w η); the term −CI m ξ^(m−1) S β
-        beta = -(k**2) * self.integ * self.weight[None, :]
+        # β = β(0) − c k² Q (w η); the term −CI m ξ^(m−1) S β
+        beta = -self.turning * k**2 * self.integ * self.weight[None, :]
         if parity == "odd":
             beta = beta - np.outer(np.ones(n1), self.d1[0])  # β(0) = −η'(0)
         a = (
@@ -178,18 +194,27 @@ def _fastest(op: StripeOperator, parity: str) -> FastestMode:
 
 
 def fastest_modes(
-    ci: float, m: float, n: int = DEFAULT_POINTS, parities: tuple[str, ...] = PARITIES
+    ci: float,
+    m: float,
+    n: int = DEFAULT_POINTS,
+    parities: tuple[str, ...] = PARITIES,
+    turning: float = 1.0,
 ) -> dict[str, FastestMode]:
     """The fastest mode of each parity at one (CI, m), from one collocation operator."""
-    op = StripeOperator.build(ci, m, n)
+    op = StripeOperator.build(ci, m, n, turning)
     return {parity: _fastest(op, parity) for parity in parities}
 
 
 def fastest_mode(
-    ci: float, m: float, n: int = DEFAULT_POINTS, parities: tuple[str, ...] = PARITIES
+    ci: float,
+    m: float,
+    n: int = DEFAULT_POINTS,
+    parities: tuple[str, ...] = PARITIES,
+    turning: float = 1.0,
 ) -> FastestMode:
     """The fastest mode over k and the given parities (the first listed wins a tie)."""
-    return max(fastest_modes(ci, m, n, parities).values(), key=lambda mode: mode.sigma)
+    modes = fastest_modes(ci, m, n, parities, turning)
+    return max(modes.values(), key=lambda mode: mode.sigma)
 
 
 def critical_ci(
@@ -198,6 +223,7 @@ def critical_ci(
     bracket: tuple[float, float] = (1.0, 1e5),
     parities: tuple[str, ...] = PARITIES,
     rtol: float = 1e-6,
+    turning: float = 1.0,
 ) -> FastestMode:
     """The CI where the fastest mode's growth rate crosses 0 (Brent on log CI), with its mode.
 
@@ -205,7 +231,7 @@ def critical_ci(
     """
 
     def rate(log_ci):
-        return fastest_mode(math.exp(log_ci), m, n, parities).sigma
+        return fastest_mode(math.exp(log_ci), m, n, parities, turning).sigma
 
     lo, hi = math.log(bracket[0]), math.log(bracket[1])
     r_lo, r_hi = rate(lo), rate(hi)
@@ -215,4 +241,4 @@ def critical_ci(
             f"[{bracket[0]:g}, {bracket[1]:g}] ({r_lo:.3g}, {r_hi:.3g})"
         )
     log_ci = brentq(rate, lo, hi, xtol=rtol, rtol=rtol)
-    return fastest_mode(math.exp(log_ci), m, n, parities)
+    return fastest_mode(math.exp(log_ci), m, n, parities, turning)

@@ -652,7 +652,40 @@ def _lsa(diags: Diagnostics) -> Mapping[str, object] | None:
     return found[0] if found else None
 
 
-_DISCRETE_PENDING = "the discrete model's onset (its own D∞ scheme) is not measured yet"
+def _discrete(lsa: Mapping[str, object], m: float) -> list[tuple[float, float, float]]:
+    """(dx, CI_cr, wavelength) of the discrete model at ``m``, coarsest first (none if the
+    record holds no discrete thresholds)."""
+    if "ci_critical_discrete" not in lsa:
+        return []
+    ms = _arr(lsa, "m")
+    at = np.flatnonzero(ms == m)
+    if not at.size:
+        return []
+    crit = np.atleast_2d(np.asarray(lsa["ci_critical_discrete"], dtype=float))[at[0]]
+    wave = np.atleast_2d(np.asarray(lsa["wavelength_discrete"], dtype=float))[at[0]]
+    dx = _arr(lsa, "dx")
+    rows = [(float(d), float(c), float(w)) for d, c, w in zip(dx, crit, wave, strict=True)]
+    return sorted((r for r in rows if np.isfinite(r[1])), key=lambda r: -r[0])
+
+
+def _discrete_text(lsa: Mapping[str, object], m: float) -> str:
+    found = _discrete(lsa, m)
+    if not found:
+        return "the discrete model's onset is not in this table's input (stability.discrete)"
+    parts = [f"dx = {dx:.3g} m: {c:.4g} (wavelength {w:.3g} m)" for dx, c, w in found]
+    return "discrete model (its own D∞ scheme, transients on a periodic stripe): " + "; ".join(
+        parts
+    )
+
+
+def _dinf_text(lsa: Mapping[str, object], i: int) -> str:
+    if "ci_critical_lsa_dinf" not in lsa:
+        return ""
+    ci = float(_arr(lsa, "ci_critical_lsa_dinf")[i])
+    return (
+        f"; continuum theory with D∞'s small-angle turning of the area flux (4/π): {ci:.4g}, "
+        "the limit the discrete model approaches under refinement"
+    )
 
 
 def measure_ci_critical_m1(diags: Diagnostics, claim: Claim) -> Measurement:
@@ -676,8 +709,8 @@ def measure_ci_critical_m1(diags: Diagnostics, claim: Claim) -> Measurement:
         None,
         f"continuum linear theory: CI_cr = {ci:.4g} ({parity} about the divide, wavelength "
         f"{wave:.3g} m)",
-        f"with half the collocation points {coarse:.6g} (change {abs(ci - coarse) / ci:.1e}); "
-        + _DISCRETE_PENDING,
+        f"with half the collocation points {coarse:.6g} (change {abs(ci - coarse) / ci:.1e}). "
+        "Onset in the model as discretised: " + _discrete_text(lsa, 1.0) + _dinf_text(lsa, i),
     )
 
 
@@ -690,17 +723,38 @@ def measure_ci_critical_trend(diags: Diagnostics, claim: Claim) -> Measurement:
         return _none("the stability-lsa analysis has fewer than two m")
     order = np.argsort(ms)
     ms, ci = ms[order], _arr(lsa, "ci_critical_lsa")[order]
-    rises = int(np.sum(np.diff(ci) >= -claim.tolerance))
-    lowest = float(ms[int(np.argmin(ci))])
+    continuum = "continuum CI_cr: " + ", ".join(
+        f"{_g(m)}: {c:.4g}" for m, c in zip(ms, ci, strict=True)
+    )
+    # the paper's statement comes from its simulations: the discrete model (finest grid) is
+    # the measure where it was run, the continuum theory otherwise
+    fine = [(float(m), _discrete(lsa, float(m))) for m in ms]
+    fine = [(m, found[-1]) for m, found in fine if found]
+    if len(fine) >= 2:
+        dm = np.array([m for m, _ in fine])
+        dci = np.array([r[1] for _, r in fine])
+        used, what = (
+            (dm, dci),
+            (
+                f"discrete model at dx = {fine[0][1][0]:.3g} m: "
+                + ", ".join(f"{_g(m)}: {c:.4g}" for m, c in zip(dm, dci, strict=True))
+            ),
+        )
+        note_tail = continuum + " (the same shape)"
+    else:
+        used, what = (ms, ci), continuum
+        note_tail = "the discrete model's onset is not in this table's input"
+    rises = int(np.sum(np.diff(used[1]) >= -claim.tolerance))
+    lowest = float(used[0][int(np.argmin(used[1]))])
     return Measurement(
         float(rises),
         None,
-        1,
+        len(used[0]),
         rises == 0,
         None,
-        "continuum CI_cr: " + ", ".join(f"{_g(m)}: {c:.4g}" for m, c in zip(ms, ci, strict=True)),
-        f"{rises} of {ms.size - 1} steps in m do not lower CI_cr; lowest at m = {_g(lowest)}. "
-        "The paper's statement comes from its simulations; " + _DISCRETE_PENDING,
+        what,
+        f"{rises} of {used[0].size - 1} steps in m do not lower CI_cr; lowest at m = "
+        f"{_g(lowest)}. {note_tail}",
     )
 
 
@@ -995,7 +1049,10 @@ REGISTRY: tuple[Claim, ...] = (
         where="§2",
         statement="Higher m values correspond to smaller CI_cr.",
         paper_value="CI_cr decreasing in m",
-        method="CI_cr(m) of the continuum linear stability analysis over the configured m",
+        method="CI_cr(m) of the discrete model (landvar stability-discrete: the LEM's D∞ scheme "
+        "on a stripe periodic in x, the CI where transients of small perturbations of the "
+        "unchannelled state start to grow) on its finest grid; the continuum theory's CI_cr(m) "
+        "when no discrete thresholds were run",
         tolerance=0.0,
         tolerance_text="CI_cr strictly decreasing from each m to the next",
         corrected_statement=None,

@@ -53,6 +53,15 @@ stability:
     ci_curve: [20, 40, 60]
     points: 32
     domain: long
+  discrete:
+    runs:
+      - { cells: 19, m: [1.5], ci_curve: [20] }
+    bracket: [15, 45]
+    scan: [0.2, 0.6, 0.01] # on this coarse lattice the fastest period is ~0.3 l
+    t_end: 0.5
+    dt: 1.0e-2
+    t_end_curve: 0.2
+    dt_curve: 5.0e-3
 figures:
   formats: [pdf, png]
   dpi: 80

@@ -1,0 +1,10 @@
+# The full discrete-threshold study of issue 16: every m at both resolutions, rates at five CI.
+# Merged on top of config/config.yaml:
+#   snakemake --cores all --configfile config/stability-full.yaml
+# (lists replace, so this `runs` replaces the default's). Cost on the 2-core test machine:
+# see README (make timing prints it).
+stability:
+  discrete:
+    runs:
+      - { cells: 99, m: [0.5, 1.0, 1.5], ci_curve: [15, 20, 25, 30, 35] }
+      - { cells: 199, m: [0.5, 1.0, 1.5] }
