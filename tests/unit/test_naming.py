@@ -9,8 +9,8 @@ from landvar.naming import (
     lem_d0_case,
     lem_k0_case,
     ocn_case,
-    stripe_case,
     parse_number,
+    stripe_case,
 )
 
 
