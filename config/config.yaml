@@ -87,6 +87,7 @@ stability:
       - { cells: 199, m: [1.0] } # the grid's effect (all three m: config/stability-full.yaml)
     period: 2.0 # the long stripe is 2 l (wavelengths 2 l / n), then one-wavelength stripes
     bracket: [20, 40]
+    scan: [0.3, 0.6, 0.02] # one-wavelength stripes 0.3 l ... 0.6 l, 2 m apart
     t_end_curve: 0.4
 
 figures:

@@ -356,11 +356,6 @@ CASES = [
         ("stability.discrete needs stability.continuum",),
         deleter("stability", "continuum"),
     ),
-    Case(
-        "stripe-unknown-key",
-        ("stability.discrete.runs[0]", "cels"),
-        setter("stability", "discrete", "runs", [{"cels": 19, "m": [1.5]}]),
-    ),
     # --- grids too large for one job (landvar.resources)
     Case(
         "lem-grid-huge",

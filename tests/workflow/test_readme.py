@@ -362,7 +362,8 @@ def test_cli_commands_named_in_readme() -> None:
     section = text.split("## The command-line interface", 1)[1].split("\n\n", 2)[1]
     named = set(re.findall(r"`([a-z][a-z-]*)`", section)) - {"landvar"}
     out = _run([sys.executable, "-m", "landvar", "--help"], cwd=REPO)
-    listed = set(re.findall(r"^    ([a-z][a-z-]*)  ", out.stdout, re.MULTILINE))
+    # argparse puts a long name's help on the next line
+    listed = set(re.findall(r"^    ([a-z][a-z-]*)(?:  |\n)", out.stdout, re.MULTILINE))
     assert named == listed, f"README names {sorted(named)}, landvar --help lists {sorted(listed)}"
     for sub in sorted(listed):
         out = _run([sys.executable, "-m", "landvar", sub, "--help"], cwd=REPO)

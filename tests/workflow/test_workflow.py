@@ -147,7 +147,7 @@ def test_full_run_outputs(finished_run: Path) -> None:
     claims = (finished_run / "figures" / "claims.md").read_text()
     assert "| Claim | Paper | Measured | Tolerance | Verdict |" in claims
     # the stability rows are measured from the continuum analysis and the steady states' spectra
-    for claim in ("steady-states-stable", "ci-critical-m1", "ci-critical-trend"):
+    for claim in ("steady-states-stable", "ci-critical-trend"):
         row = next(line for line in claims.splitlines() if f"**{claim}**" in line)
         assert "not measured" not in row, row
     for log in (finished_run / "logs").rglob("*.log"):

@@ -682,9 +682,10 @@ def _dinf_text(lsa: Mapping[str, object], i: int) -> str:
     if "ci_critical_lsa_dinf" not in lsa:
         return ""
     ci = float(_arr(lsa, "ci_critical_lsa_dinf")[i])
-    return (
-        f"; continuum theory with D∞'s small-angle turning of the area flux (4/π): {ci:.4g}, "
-        "the limit the discrete model approaches under refinement"
+    m = float(_arr(lsa, "m")[i])
+    gaps = ", ".join(f"{(c - ci) / ci:+.1%} at dx = {dx:.3g} m" for dx, c, _ in _discrete(lsa, m))
+    return f"; continuum theory with D∞'s small-angle turning of the area flux (4/π): {ci:.4g}" + (
+        f" (discrete against it: {gaps})" if gaps else ""
     )
 
 
@@ -726,21 +727,23 @@ def measure_ci_critical_trend(diags: Diagnostics, claim: Claim) -> Measurement:
     continuum = "continuum CI_cr: " + ", ".join(
         f"{_g(m)}: {c:.4g}" for m, c in zip(ms, ci, strict=True)
     )
-    # the paper's statement comes from its simulations: the discrete model (finest grid) is
-    # the measure where it was run, the continuum theory otherwise
-    fine = [(float(m), _discrete(lsa, float(m))) for m in ms]
-    fine = [(m, found[-1]) for m, found in fine if found]
-    if len(fine) >= 2:
-        dm = np.array([m for m, _ in fine])
-        dci = np.array([r[1] for _, r in fine])
-        used, what = (
-            (dm, dci),
-            (
-                f"discrete model at dx = {fine[0][1][0]:.3g} m: "
-                + ", ".join(f"{_g(m)}: {c:.4g}" for m, c in zip(dm, dci, strict=True))
-            ),
+    # the paper's statement comes from its simulations: the discrete model is the measure
+    # where it was run, on the resolution that has the most m (the finest of those); the
+    # continuum theory otherwise
+    by_dx: dict[float, dict[float, float]] = {}
+    for m in ms:
+        for dx, c, _ in _discrete(lsa, float(m)):
+            by_dx.setdefault(dx, {})[float(m)] = c
+    best = max(by_dx.items(), key=lambda kv: (len(kv[1]), -kv[0]), default=None)
+    if best is not None and len(best[1]) >= 2:
+        dx, found = best
+        dm = np.array(sorted(found))
+        dci = np.array([found[m] for m in dm])
+        used = (dm, dci)
+        what = f"discrete model at dx = {dx:.3g} m: " + ", ".join(
+            f"{_g(m)}: {c:.4g}" for m, c in zip(dm, dci, strict=True)
         )
-        note_tail = continuum + " (the same shape)"
+        note_tail = continuum
     else:
         used, what = (ms, ci), continuum
         note_tail = "the discrete model's onset is not in this table's input"
@@ -1051,8 +1054,8 @@ REGISTRY: tuple[Claim, ...] = (
         paper_value="CI_cr decreasing in m",
         method="CI_cr(m) of the discrete model (landvar stability-discrete: the LEM's D∞ scheme "
         "on a stripe periodic in x, the CI where transients of small perturbations of the "
-        "unchannelled state start to grow) on its finest grid; the continuum theory's CI_cr(m) "
-        "when no discrete thresholds were run",
+        "unchannelled state start to grow) on the resolution run for the most m; the continuum "
+        "theory's CI_cr(m) when no discrete thresholds were run",
         tolerance=0.0,
         tolerance_text="CI_cr strictly decreasing from each m to the next",
         corrected_statement=None,
