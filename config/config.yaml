@@ -76,19 +76,19 @@ stability:
   continuum:
     m: [0.5, 0.75, 1.0, 1.25, 1.5]
     ci_curve: [10, 15, 20, 25, 30, 33, 35, 36, 37, 38, 39, 40, 42, 45, 50, 60, 70, 100]
-    points: 64
+    points: 32 # CI_cr within 1e-5 of 64 points' (the coarse check in the file uses 16)
     domain: long
   # The same threshold in the model as discretised (its D∞ routing and 5-point Laplacian), on a
   # stripe of width l periodic in x: transients of small perturbations of the unchannelled
-  # state, at dx = l/99 (1.01 m) and l/199 (0.503 m).
+  # state, at dx = l/99 (1.01 m). The grid's effect (dx = l/199 too, every m) is the full study,
+  # config/stability-full.yaml.
   discrete:
     runs: # one entry per resolution; ci_curve: the CI values of figS6's discrete points
       - { cells: 99, m: [0.5, 1.0, 1.5], ci_curve: [20, 25, 30] }
-      - { cells: 199, m: [1.0] } # the grid's effect (all three m: config/stability-full.yaml)
     period: 2.0 # the long stripe is 2 l (wavelengths 2 l / n), then one-wavelength stripes
     bracket: [20, 40]
     scan: [0.3, 0.6, 0.02] # one-wavelength stripes 0.3 l ... 0.6 l, 2 m apart
-    t_end_curve: 0.4
+    t_end_curve: 0.3
 
 figures:
   formats: [pdf, png]
