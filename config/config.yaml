@@ -76,7 +76,7 @@ stability:
   continuum:
     m: [0.5, 0.75, 1.0, 1.25, 1.5]
     ci_curve: [10, 15, 20, 25, 30, 33, 35, 36, 37, 38, 39, 40, 42, 45, 50, 60, 70, 100]
-    points: 32 # CI_cr within 1e-5 of 64 points' (the coarse check in the file uses 16)
+    points: 48 # CI_cr within 1e-5 of 96 points'; 32 leave a spurious short wave at CI = 100
     domain: long
   # The same threshold in the model as discretised (its D∞ routing and 5-point Laplacian), on a
   # stripe of width l periodic in x: transients of small perturbations of the unchannelled

@@ -377,6 +377,11 @@ CASES = [
         [*LSA, "--bracket", "1", "5", "--points", "16", "--out", "{out}"],
         ["m = 1", "does not change sign", "[1, 5]"],
     ),
+    (
+        "lsa-under-resolved",
+        ["stability-lsa", "--m", "1", "--ci-curve", "100", "--points", "16", "--out", "{out}"],
+        ["CI = 100", "largest scanned wavenumber", "--points 16", "use more"],
+    ),
     # stability-discrete and stability-critical
     (
         "stripe-cells-even",

@@ -97,7 +97,18 @@ def run(args: argparse.Namespace) -> int:
 
     from landvar import io
     from landvar.stability import critical_ci, fastest_modes
-    from landvar.stability.continuum import DINF_TURNING, PARITIES, fastest_mode
+    from landvar.stability.continuum import DINF_TURNING, K_SCAN, PARITIES, fastest_mode
+
+    def resolved(mode, what: str):
+        # short waves are damped, so a fastest mode at the scan's largest k is a spurious
+        # eigenvalue of an under-resolved collocation, not physics
+        if mode.k >= K_SCAN[-1]:
+            raise ValueError(
+                f"m = {mode.m:g}, CI = {mode.ci:g}: the fastest {what} mode sits at the largest "
+                f"scanned wavenumber k l = {K_SCAN[-1]:g} (sigma {mode.sigma:.4g}): "
+                f"--points {args.points} does not resolve it, use more"
+            )
+        return mode
 
     ms = np.asarray(args.m, dtype=float)
     curve = np.asarray(sorted(args.ci_curve), dtype=float)
@@ -112,8 +123,10 @@ def run(args: argparse.Namespace) -> int:
         dinf.append(critical_ci(m, args.points, tuple(args.bracket), turning=DINF_TURNING))
         for j, ci in enumerate(curve):
             for parity, mode in fastest_modes(ci, m, args.points).items():
+                mode = resolved(mode, parity)
                 rates[parity][i, j], waves[parity][i, j] = mode.sigma, mode.k
-            rates_dinf[i, j] = fastest_mode(ci, m, args.points, turning=DINF_TURNING).sigma
+            mode = fastest_mode(ci, m, args.points, turning=DINF_TURNING)
+            rates_dinf[i, j] = resolved(mode, "D-infinity-turning").sigma
         c = crit[-1]
         log.info(
             "m = %g: CI_cr = %.6g (%s, k l = %.4g, wavelength %.4g m; %d points: %.6g) in %.1f s",
