@@ -9,6 +9,19 @@ from landvar.cli import main
 from landvar.stability import critical_ci, fastest_mode
 
 
+def _claims_with(tmp_path: Path, stability: Path):
+    """The claims table of one small steady state with ``--stability`` (rows by id)."""
+    params, state, diag = (tmp_path / f"{k}.nc" for k in ("p", "s", "d"))
+    lem = ["--nx", "9", "--ny", "9", "--dx", "1", "--m", "0.5", "--ci", "10", "--D", "0.005"]
+    assert main(["lem-params", *lem, "--U", "0.01", "--out", str(params)]) == 0
+    assert main(["lem", "--params", str(params), "--out", str(state)]) == 0
+    assert main(["diagnose", "--lem", str(state), "--out", str(diag), "--n-dual", "20"]) == 0
+    table = tmp_path / "claims.nc"
+    assert main(["claims", str(diag), "--stability", str(stability), "--out", str(table)]) == 0
+    claims = io.read_dataset(table, kind="claims")
+    return claims, {str(i): k for k, i in enumerate(claims["id"].values)}
+
+
 def test_stability_lsa_file_and_its_claims_rows(tmp_path: Path) -> None:
     lsa = tmp_path / "lsa.nc"
     argv = ["stability-lsa", "--m", "1.5", "1", "--ci-curve", "40", "20", "--points", "24"]
@@ -29,15 +42,7 @@ def test_stability_lsa_file_and_its_claims_rows(tmp_path: Path) -> None:
         assert {"units", "long_name"} <= set(ds[name].attrs), name
 
     # the claims table measures the two CI_cr rows from it
-    params, state, diag = (tmp_path / f"{k}.nc" for k in ("p", "s", "d"))
-    lem = ["--nx", "9", "--ny", "9", "--dx", "1", "--m", "0.5", "--ci", "10", "--D", "0.005"]
-    assert main(["lem-params", *lem, "--U", "0.01", "--out", str(params)]) == 0
-    assert main(["lem", "--params", str(params), "--out", str(state)]) == 0
-    assert main(["diagnose", "--lem", str(state), "--out", str(diag), "--n-dual", "20"]) == 0
-    table = tmp_path / "claims.nc"
-    assert main(["claims", str(diag), "--stability", str(lsa), "--out", str(table)]) == 0
-    claims = io.read_dataset(table, kind="claims")
-    rows = {str(i): k for k, i in enumerate(claims["id"].values)}
+    claims, rows = _claims_with(tmp_path, lsa)
     m1 = rows["ci-critical-m1"]
     assert claims["measured_value"].values[m1] == crit.ci
     trend = rows["ci-critical-trend"]
@@ -85,14 +90,6 @@ def test_stability_discrete_and_critical_files_and_the_claims(tmp_path: Path) ->
         assert {"units", "long_name"} <= set(crit[name].attrs), name
 
     # the claims read the merged file: the discrete threshold is in the m = 1 row's note
-    params, state, diag = (tmp_path / f"{k}.nc" for k in ("p", "s", "d"))
-    lem = ["--nx", "9", "--ny", "9", "--dx", "1", "--m", "0.5", "--ci", "10", "--D", "0.005"]
-    assert main(["lem-params", *lem, "--U", "0.01", "--out", str(params)]) == 0
-    assert main(["lem", "--params", str(params), "--out", str(state)]) == 0
-    assert main(["diagnose", "--lem", str(state), "--out", str(diag), "--n-dual", "20"]) == 0
-    table = tmp_path / "claims.nc"
-    assert main(["claims", str(diag), "--stability", str(merged), "--out", str(table)]) == 0
-    claims = io.read_dataset(table, kind="claims")
-    rows = {str(i): k for k, i in enumerate(claims["id"].values)}
+    claims, rows = _claims_with(tmp_path, merged)
     note = str(claims["note"].values[rows["ci-critical-m1"]])
     assert f"{found.ci:.4g}" in note and "D∞" in note
