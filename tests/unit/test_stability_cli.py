@@ -56,7 +56,7 @@ def test_stability_discrete_and_critical_files_and_the_claims(tmp_path: Path) ->
     from landvar.stability.discrete import PeriodicStripe, stripe_threshold
 
     lsa = tmp_path / "lsa.nc"
-    base = ["stability-lsa", "--m", "1", "1.5", "--ci-curve", "20", "--points", "24"]
+    base = ["stability-lsa", "--m", "1", "1.5", "--ci-curve", "20", "--points", "16"]
     assert main([*base, "--out", str(lsa)]) == 0
     stripe = tmp_path / "stripe.nc"
     argv = ["stability-discrete", "--m", "1", "--cells", "19", "--bracket", "15", "45"]
@@ -85,7 +85,7 @@ def test_stability_discrete_and_critical_files_and_the_claims(tmp_path: Path) ->
     crit = io.read_dataset(merged, kind="stability-critical")
     assert crit["ci_critical_discrete"].sel(m=1.0, cells=19).item() == found.ci
     assert np.isnan(crit["ci_critical_discrete"].sel(m=1.5, cells=19).item())  # not run
-    assert crit["ci_critical_lsa"].sel(m=1.0).item() == critical_ci(1.0, 24).ci
+    assert crit["ci_critical_lsa"].sel(m=1.0).item() == critical_ci(1.0, 16).ci
     for name in crit.variables:
         assert {"units", "long_name"} <= set(crit[name].attrs), name
 

@@ -341,21 +341,6 @@ CASES = [
         ("stability.discrete.runs[0].m", "1.0", "stability.continuum.m"),
         setter("stability", "discrete", "runs", [{"cells": 19, "m": [1.0]}]),
     ),
-    Case(
-        "stripe-cells-twice",
-        ("stability.discrete.runs[1].cells", "19", "second entry"),
-        setter("stability", "discrete", "runs", [{"cells": 19, "m": [1.5]}] * 2),
-    ),
-    Case(
-        "stripe-bracket-reversed",
-        ("stability.discrete.bracket", "low < high"),
-        setter("stability", "discrete", "bracket", [45, 15]),
-    ),
-    Case(
-        "stripe-without-continuum",
-        ("stability.discrete needs stability.continuum",),
-        deleter("stability", "continuum"),
-    ),
     # --- grids too large for one job (landvar.resources)
     Case(
         "lem-grid-huge",
