@@ -87,7 +87,7 @@ class PeriodicStripe:
             raise ValueError(
                 f"ny must be even and >= 4 (the divide between two rows), got {self.ny}"
             )
-        if self.nx not in (1,) and self.nx < 3:
+        if self.nx == 2:
             raise ValueError(f"nx must be 1 (x-invariant) or >= 3, got {self.nx}")
         for name in ("width", "m", "D", "U"):
             value = getattr(self, name)
@@ -209,7 +209,7 @@ class PeriodicStripe:
         column = PeriodicStripe(self.ny, 1, self.width, self.m, self.ci, self.D, self.U)
         y = np.arange(self.ny) * self.dx
         # any surface falling from the divide has the base's routing and areas
-        guess = (y * (self.width - y))[:, None].repeat(1, axis=1)
+        guess = (y * (self.width - y))[:, None]
         _, area = column.evaluate(guess)
         jac = column.frozen_jacobian(area)
         rhs = np.full(self.ny, -self.U)
@@ -235,12 +235,7 @@ class GrowthRate:
     times: NDArray[np.float64]  # nondimensional time of each step
     log_norm: NDArray[np.float64]  # log of the perturbation's RMS (renormalisations undone)
     steps: int
-    perturbation: NDArray[np.float64]  # final perturbation h − h0, rescaled to RMS 1 [m/m]
     wavelength: float  # of the x-Fourier mode with most of the final perturbation's power [m]
-
-    @property
-    def grows(self) -> bool:
-        return self.rate > 0.0
 
 
 def perturbation_growth(
@@ -267,7 +262,7 @@ def perturbation_growth(
         Fraction of the run after which ``log‖h − h0‖`` is fitted by a straight line.
     """
     h0 = stripe.base_state()
-    _, area0 = stripe.evaluate(h0)
+    base, area0 = stripe.evaluate(h0)
     scale = float(np.max(h0))
     size = amplitude * scale
     rng = np.random.default_rng(seed)
@@ -276,7 +271,6 @@ def perturbation_growth(
     v *= size / _rms(v)
     dt_phys = dt * stripe.time_scale
     step_solve = _implicit_solver(stripe, area0[:, :1], dt_phys)
-    base, _ = stripe.evaluate(h0)
 
     def tendency(perturbation):
         # the increment over the base's own (round-off) residual: exactly homogeneous
@@ -309,7 +303,6 @@ def perturbation_growth(
         times=times,
         log_norm=log_norm,
         steps=steps,
-        perturbation=v / _rms(v),
         wavelength=dominant_wavelength(v, stripe.dx),
     )
 
@@ -475,8 +468,8 @@ def stripe_threshold(
        nx)``), which holds the wavelengths ``columns dx / n`` at once.
     2. At that CI, the growth rate of each one-wavelength stripe of ``scan`` columns: the
        period with the largest rate is the critical wavelength, to one column. (A long stripe
-       only samples k at ``2π n / L``, and the rate changes by ~1 % of CI_cr between
-       neighbouring samples; the scan removes that.)
+       only samples k at ``2π n / L``, which can miss the fastest k; docs/stability.md gives
+       the size of that error.)
     3. :func:`critical_ci_discrete` on the stripe of that period, bracketed around step 1.
 
     ValueError if the fastest period lies at an end of ``scan`` (widen it).
