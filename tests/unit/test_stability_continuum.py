@@ -121,8 +121,15 @@ def test_critical_ci_is_where_the_fastest_rate_vanishes():
         < 0
         < fastest_mode(found.ci * 1.01, 1.0, 48).sigma
     )
+    # the search scans up a decade at a time: where the bracket ends does not move the root
+    # beyond Brent's tolerance (1e-8 relative on log CI, so ~4e-8 relative on CI ~ 37)
+    for bracket in ((1.0, 1e3), (3.0, 1e5), (20.0, 60.0)):
+        other = critical_ci(1.0, n=48, rtol=1e-8, bracket=bracket)
+        assert abs(other.ci - found.ci) <= 1e-6 * found.ci, bracket
     with pytest.raises(ValueError, match="does not change sign"):
         critical_ci(1.0, n=24, bracket=(1.0, 5.0))
+    with pytest.raises(ValueError, match="does not change sign"):
+        critical_ci(1.0, n=24, bracket=(50.0, 1e3))  # positive at the low end already
     with pytest.raises(ValueError, match="parity"):
         StripeOperator.build(10.0, 1.0, 24).growth_rate(1.0, "both")
 

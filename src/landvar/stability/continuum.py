@@ -225,20 +225,31 @@ def critical_ci(
     rtol: float = 1e-6,
     turning: float = 1.0,
 ) -> FastestMode:
-    """The CI where the fastest mode's growth rate crosses 0 (Brent on log CI), with its mode.
+    """The lowest CI in ``bracket`` where the fastest mode's growth rate crosses 0, with its mode.
 
-    ValueError if the rate does not change sign over ``bracket``.
+    The rate is evaluated at ``bracket[0]`` and then a decade higher at a time (the last point
+    being ``bracket[1]``) until it is positive; Brent on log CI then finds the crossing within
+    that step. Scanning up from below, rather than evaluating the far end first, also keeps the
+    base-state ODE away from CIs whose boundary layer makes it stiff (at CI = 1e5 one profile
+    cost more than the whole search below 100). ValueError if the rate is not negative at
+    ``bracket[0]`` or never positive up to ``bracket[1]``.
     """
 
     def rate(log_ci):
         return fastest_mode(math.exp(log_ci), m, n, parities, turning).sigma
 
     lo, hi = math.log(bracket[0]), math.log(bracket[1])
-    r_lo, r_hi = rate(lo), rate(hi)
-    if not (r_lo < 0 < r_hi):
+    r_first = rate(lo)
+    up, r_up = lo, r_first
+    while r_up < 0 and up < hi:
+        lo = up
+        up = min(up + math.log(10.0), hi)
+        r_up = rate(up)
+    if not (r_first < 0 < r_up):
         raise ValueError(
             f"m = {m:g}: the fastest growth rate does not change sign over CI in "
-            f"[{bracket[0]:g}, {bracket[1]:g}] ({r_lo:.3g}, {r_hi:.3g})"
+            f"[{bracket[0]:g}, {bracket[1]:g}] ({r_first:.3g} at {bracket[0]:g}, "
+            f"{r_up:.3g} at {math.exp(up):g})"
         )
-    log_ci = brentq(rate, lo, hi, xtol=rtol, rtol=rtol)
+    log_ci = brentq(rate, lo, up, xtol=rtol, rtol=rtol)
     return fastest_mode(math.exp(log_ci), m, n, parities, turning)
