@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import ast
 import hashlib
-from collections.abc import Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator
 from functools import lru_cache
 from pathlib import Path
 
@@ -129,6 +129,12 @@ def _parents(name: str) -> list[str]:
 def import_closure(roots: Iterable[str], root: Path | None = None) -> set[str]:
     """Modules of the package that importing ``roots`` runs (see the module docstring)."""
     modules = package_modules(root)
+    return _closure(roots, modules, lambda name: modules[name].read_bytes(), root)
+
+
+def _closure(
+    roots: Iterable[str], modules: dict[str, Path], source: Callable[[str], bytes], root
+) -> set[str]:
     seen: set[str] = set()
     todo = list(roots)
     while todo:
@@ -140,7 +146,7 @@ def import_closure(roots: Iterable[str], root: Path | None = None) -> set[str]:
         seen.add(name)
         # packages without __init__.py (namespace packages) run no code of their own
         todo.extend(p for p in _parents(name) if p in modules and p not in seen)
-        for ref in imported_names(name, modules[name]):
+        for ref in _imported_names(name, _is_package(modules[name]), source(name)):
             if ref in modules and ref not in seen:
                 todo.append(ref)
     return seen
@@ -153,7 +159,11 @@ def command_modules_table(root: Path | None = None) -> dict[str, str]:
     points to come from the same tree.
     """
     cli = package_modules(root)[f"{PACKAGE}.cli"]
-    for node in ast.parse(cli.read_text(encoding="utf-8")).body:
+    return _commands_table(cli.read_bytes(), cli)
+
+
+def _commands_table(source: bytes, cli: Path) -> dict[str, str]:
+    for node in ast.parse(source).body:
         target = node.target if isinstance(node, ast.AnnAssign) else None
         if isinstance(node, ast.Assign) and len(node.targets) == 1:
             target = node.targets[0]
@@ -163,13 +173,15 @@ def command_modules_table(root: Path | None = None) -> dict[str, str]:
     raise ValueError(f"{cli} defines no COMMANDS table")
 
 
-def command_closure(command: str, root: Path | None = None) -> set[str]:
-    """Modules that ``landvar <command>`` runs: entry modules plus its command module."""
-    table = command_modules_table(root)
+def _roots(command: str, table: dict[str, str]) -> tuple[str, ...]:
     if command not in table:
         raise ValueError(f"landvar has no command {command!r} (known: {', '.join(table)})")
-    roots = (*ENTRY_MODULES, f"{PACKAGE}.commands.{table[command]}")
-    return import_closure(roots, root)
+    return (*ENTRY_MODULES, f"{PACKAGE}.commands.{table[command]}")
+
+
+def command_closure(command: str, root: Path | None = None) -> set[str]:
+    """Modules that ``landvar <command>`` runs: entry modules plus its command module."""
+    return import_closure(_roots(command, command_modules_table(root)), root)
 
 
 def command_hash(command: str, root: Path | str | None = None) -> str:
@@ -177,16 +189,39 @@ def command_hash(command: str, root: Path | str | None = None) -> str:
 
     Any byte of any of them (a comment included) changes it; no other file does.
     """
+    return command_hashes(root, commands=(command,))[command]
+
+
+def command_hashes(
+    root: Path | str | None = None, commands: Iterable[str] | None = None
+) -> dict[str, str]:
+    """:func:`command_hash` of each of ``commands`` (default: every command of the CLI), from
+    one reading of the package's files.
+
+    The workflow takes all its rules' hashes from one call while Snakemake parses it: hashing
+    command by command read and parsed the same files once per rule.
+    """
     root = Path(root).resolve() if root else default_root()
     modules = package_modules(root)
-    digest = hashlib.sha256()
-    for name in sorted(command_closure(command, root)):
-        path = modules[name]
-        digest.update(path.relative_to(root).as_posix().encode())
-        digest.update(b"\0")
-        digest.update(path.read_bytes())
-        digest.update(b"\0")
-    return digest.hexdigest()[:16]
+    data: dict[str, bytes] = {}
+
+    def source(name: str) -> bytes:
+        if name not in data:
+            data[name] = modules[name].read_bytes()
+        return data[name]
+
+    cli = f"{PACKAGE}.cli"
+    table = _commands_table(source(cli), modules[cli])
+    hashes = {}
+    for command in table if commands is None else commands:
+        digest = hashlib.sha256()
+        for name in sorted(_closure(_roots(command, table), modules, source, root)):
+            digest.update(modules[name].relative_to(root).as_posix().encode())
+            digest.update(b"\0")
+            digest.update(source(name))
+            digest.update(b"\0")
+        hashes[command] = digest.hexdigest()[:16]
+    return hashes
 
 
 def main() -> None:

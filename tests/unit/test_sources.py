@@ -8,6 +8,7 @@ module reruns exactly the rules that reach it (tests/workflow/test_rerun_trigger
 
 from __future__ import annotations
 
+import hashlib
 from pathlib import Path
 
 import pytest
@@ -99,6 +100,23 @@ def test_hash_changes_with_any_byte_of_the_closure_and_nothing_else(package: Pat
     kernels.write_text(kernels.read_text() + "# a comment\n")
     after = {c: sources.command_hash(c, package) for c in before}
     assert after["go"] != before["go"] and after["plot"] == before["plot"]
+
+
+def test_all_hashes_at_once_equal_each_closure_hashed_from_its_files(package: Path) -> None:
+    # command_hashes shares one reading of the files; recompute each hash from the closure's
+    # files on disk, as the docstring of command_hash defines it
+    hashes = sources.command_hashes(package)
+    assert set(hashes) == set(sources.command_modules_table(package))
+    modules = sources.package_modules(package)
+    for command, value in hashes.items():
+        digest = hashlib.sha256()
+        for name in sorted(sources.command_closure(command, package)):
+            digest.update(modules[name].relative_to(package).as_posix().encode() + b"\0")
+            digest.update(modules[name].read_bytes() + b"\0")
+        assert value == digest.hexdigest()[:16], command
+    assert sources.command_hashes(package, commands=["plot"]) == {"plot": hashes["plot"]}
+    with pytest.raises(ValueError, match="no command 'nope'"):
+        sources.command_hashes(package, commands=["go", "nope"])
 
 
 def test_the_cli_is_the_only_dynamic_import_of_landvar() -> None:

@@ -14,7 +14,7 @@ from snakemake.utils import validate
 from landvar import resources
 from landvar.config import ConfigError, check_finite, check_schema, load_schema
 from landvar.naming import lem_case, lem_d0_case, lem_k0_case, ocn_case, stripe_case
-from landvar.sources import command_hash
+from landvar.sources import command_hashes
 
 # The interpreter running Snakemake has landvar installed; jobs use the same one.
 PYTHON = sys.executable
@@ -658,7 +658,14 @@ for _name, _c in OCN_CASES.items():
 #
 # Each rule's params carry command_hash(<its landvar command>): a hash of every package file
 # that command imports, found from the sources (landvar.sources), so a change to any of them
-# reruns the rule and a change elsewhere does not.
+# reruns the rule and a change elsewhere does not. All commands are hashed at once, reading
+# and parsing each file once.
+COMMAND_HASHES = command_hashes()
+
+
+def command_hash(command):
+    """landvar.sources.command_hash of ``command`` (one of the CLI's commands)."""
+    return COMMAND_HASHES[command]
 
 
 def case_config_hash(case_table, case):
