@@ -17,8 +17,11 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	touch $(STAMP)
 
 ## test: create the virtualenv if needed, install landvar with its test deps, run the whole suite
+## on every core (pytest-xdist; --dist loadfile keeps each test file, and so its module-scoped
+## fixtures, on one worker; TEST_WORKERS=0 runs it in this process)
+TEST_WORKERS ?= auto
 test: $(STAMP)
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
 
 ## cluster-test: bring up a one-node SLURM cluster on this machine (root; installs Debian's
 ## slurm-wlm), run the cluster tests through it, and stop it again (-s: the log shows the

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import fcntl
 import os
 import shutil
+import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -35,8 +37,16 @@ IMPORT_REPORT = "landvar modules imported:"
 def shared_numba_cache(tmp_path_factory: pytest.TempPathFactory) -> Path:
     """One numba cache for every snakemake run of the session (unless the caller set one):
     each workflow test compiling the kernels afresh cost ~40 s of the suite's time.
+    Under pytest-xdist the workers share it (their base temporary directories have one
+    parent): the pipeline's own parallel jobs share a cache the same way.
     A test that needs a cold cache passes its own NUMBA_CACHE_DIR."""
-    cache = Path(os.environ.get("NUMBA_CACHE_DIR") or tmp_path_factory.mktemp("numba-cache"))
+    if os.environ.get("NUMBA_CACHE_DIR"):
+        cache = Path(os.environ["NUMBA_CACHE_DIR"])
+    elif os.environ.get("PYTEST_XDIST_WORKER"):
+        cache = tmp_path_factory.getbasetemp().parent / "numba-cache"
+        cache.mkdir(exist_ok=True)
+    else:
+        cache = tmp_path_factory.mktemp("numba-cache")
     previous = os.environ.get("NUMBA_CACHE_DIR")
     os.environ["NUMBA_CACHE_DIR"] = str(cache)
     yield cache
@@ -79,11 +89,28 @@ def finished_run(tmp_path_factory: pytest.TempPathFactory) -> Path:
 
     Every job reports the landvar modules it imported in its log (:data:`REPORT_IMPORTS`):
     the rerun-trigger tests compare them with the static import closure the rules' triggers
-    hash. Tests must not modify this directory; copy it first.
+    hash. Tests must not modify this directory; copy it first. Under pytest-xdist the workers
+    share one run: the first to need it builds it under a lock in their common temporary
+    directory, and the others wait for it rather than build their own on the same cores.
     """
-    site = tmp_path_factory.mktemp("report-imports")
+    if not os.environ.get("PYTEST_XDIST_WORKER"):
+        return _run_tiny_config(tmp_path_factory.mktemp("finished-run"))
+    shared = tmp_path_factory.getbasetemp().parent
+    done = shared / "finished-run.done"
+    with open(shared / "finished-run.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)  # released when the file closes
+        if not done.exists():  # a worker whose build failed wrote nothing: build again
+            root = Path(tempfile.mkdtemp(prefix="finished-run-", dir=shared))
+            done.write_text(str(_run_tiny_config(root)))
+        return Path(done.read_text())
+
+
+def _run_tiny_config(root: Path) -> Path:
+    """The tiny config run to the end in ``root``/work (``root`` new and empty)."""
+    site = root / "report-imports"
+    site.mkdir()
     (site / "sitecustomize.py").write_text(REPORT_IMPORTS)
-    work = make_workdir(tmp_path_factory.mktemp("finished-run"))
+    work = make_workdir(root)
     path = os.pathsep.join(p for p in (str(site), os.environ.get("PYTHONPATH", "")) if p)
     snakemake(work, "--cores", "2", env={"PYTHONPATH": path})
     return work
