@@ -63,18 +63,13 @@ def _resolve_relative(module: str, is_package: bool, level: int, target: str | N
     return ".".join(base + ([target] if target else []))
 
 
-def imported_names(module: str, path: Path) -> frozenset[str]:
-    """Dotted names that the import statements of ``module`` (file ``path``) refer to.
-
-    For ``from a.b import c`` both ``a.b`` and ``a.b.c`` are returned (``c`` may be a submodule
-    or an attribute; callers keep the names that are modules).
-    """
-    return _imported_names(module, _is_package(path), path.read_bytes())
-
-
 @lru_cache(maxsize=1024)
 def _imported_names(module: str, is_package: bool, source: bytes) -> frozenset[str]:
-    # cached by content: the workflow hashes every command while it parses
+    """Dotted names that the import statements of ``module`` (source ``source``) refer to.
+
+    For ``from a.b import c`` both ``a.b`` and ``a.b.c`` are returned (``c`` may be a submodule
+    or an attribute; callers keep the names that are modules). Cached by content.
+    """
     tree = ast.parse(source)
     names: set[str] = set()
     for node in _statements(tree):
@@ -133,7 +128,10 @@ def import_closure(roots: Iterable[str], root: Path | None = None) -> set[str]:
 
 
 def _closure(
-    roots: Iterable[str], modules: dict[str, Path], source: Callable[[str], bytes], root
+    roots: Iterable[str],
+    modules: dict[str, Path],
+    source: Callable[[str], bytes],
+    root: Path | None,
 ) -> set[str]:
     seen: set[str] = set()
     todo = list(roots)

@@ -229,10 +229,10 @@ def critical_ci(
 
     The rate is evaluated at ``bracket[0]`` and then a decade higher at a time (the last point
     being ``bracket[1]``) until it is positive; Brent on log CI then finds the crossing within
-    that step. Scanning up from below, rather than evaluating the far end first, also keeps the
-    base-state ODE away from CIs whose boundary layer makes it stiff (at CI = 1e5 one profile
-    cost more than the whole search below 100). ValueError if the rate is not negative at
-    ``bracket[0]`` or never positive up to ``bracket[1]``.
+    that step. Scanning up from below, rather than evaluating the far end first, keeps the
+    base-state ODE away from CIs whose boundary layer makes it stiff (docs/stability.md).
+    ValueError if the rate is not negative at ``bracket[0]`` or never positive up to
+    ``bracket[1]``.
     """
 
     def rate(log_ci):
