@@ -346,7 +346,7 @@ def main() -> None:
     )
     parser.add_argument(
         "--policy", nargs="+", default=[], metavar="FIELD=VALUE",
-        help="solver policy fields to change (landvar.lem.SolverPolicy), e.g. kick_after=1",
+        help="solver policy fields to change (landvar.lem.SolverPolicy), e.g. kick_after=2",
     )  # fmt: skip
     parser.add_argument(
         "--hard", action="store_true",

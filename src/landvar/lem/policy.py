@@ -63,7 +63,7 @@ class SolverPolicy:
     wander_steps: int = 200
     restart_dt: float = 1.0
     retries: int = 1
-    kick_after: int = 2
+    kick_after: int = 1
     kick_radius: int = 3
     kick_growth: float = 2.0
 
