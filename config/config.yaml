@@ -105,7 +105,7 @@ figures:
     x_range: [100.0, 600.0]
     fields_ci: [10, 1000]
   # Supplementary figures of the variational checks (science notes §5-6), from the diagnostics:
-  # S1 identity residuals of every run, S2 second variation of J2 (D = 0 and CI >= 1e5 runs),
+  # S1 identity residuals of every run, S2 second variation of J2 (D = 0 and nearly so runs),
   # S3 dual-test reroutes (same runs and the OCNs), S4 the K = 0 functionals (no_erosion run),
   # S6 the channelization threshold (stability.continuum).
   supplementary:

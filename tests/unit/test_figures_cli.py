@@ -46,9 +46,10 @@ def test_diagnose_and_claims_on_networks(ocn_files, tmp_path: Path) -> None:
     assert table.sizes["claim"] >= 13
     text = md.read_text()
     assert text.count("\n| **") == table.sizes["claim"]
-    # the gamma = 0.5 network is there, so the exponent claim is measured from it
+    # the gamma = 0.5 network is there, but its 12 x 12 lattice leaves a fit range [2, 10] of
+    # 0.7 decades: the exponent claim says it cannot judge it, and why
     beta = [row for row in text.splitlines() if row.startswith("| **beta-ocn")]
-    assert beta and "not measured" not in beta[0]
+    assert beta and "**not measured**" in beta[0] and "1.5 decades" in beta[0]
 
 
 def test_fig5_needs_pairs(tmp_path: Path, capsys) -> None:

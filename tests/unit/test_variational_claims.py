@@ -120,13 +120,19 @@ def test_m1_invariance():
             **kw,
         )
 
-    # mean(h) = (U/K) mean(F): networks differ in mean F by 3 % → corrected
+    # mean(h) = (U/K) mean(F): networks differ in mean F by 3 % → corrected; the value judged
+    # is each run's distance from 1 (here 0.08), not the spread between them
     runs = [run(10.0 * 1.05, 1.05), run(10.0 * 1.08, 1.08)]
     row = verdict_of("m1-invariance", runs)
     assert row.verdict == CORRECTED
-    assert row.measurement.value == pytest.approx(0.03 / 1.065, rel=1e-9)
-    # same mean: reproduced
-    assert verdict_of("m1-invariance", [run(10.5, 1.05), run(10.5, 1.05)]).verdict == REPRODUCED
+    assert row.measurement.value == pytest.approx(0.08, rel=1e-9)
+    assert row.measurement.spread == pytest.approx(0.03 / 1.065, rel=1e-9)
+    # the same mean on every network but not U/K (the D∞ grid's link factor): not the paper's
+    # statement, however small the spread
+    row = verdict_of("m1-invariance", [run(10.5, 1.05), run(10.5, 1.05)])
+    assert row.verdict == CORRECTED and row.measurement.spread == 0.0
+    # U/K on every network within the tolerance: reproduced
+    assert verdict_of("m1-invariance", [run(10.0, 1.0), run(10.005, 1.0005)]).verdict == REPRODUCED
     # neither the paper's nor the grid statement: contradicted
     assert verdict_of("m1-invariance", [run(10.0, 1.05), run(11.0, 1.05)]).verdict == CONTRADICTED
     # one run cannot test invariance; runs on different grids are not pooled
@@ -177,7 +183,10 @@ def sv_run(m, along, random, eig, **kw):
 def test_second_variation_claims():
     # m = 0.5: along-flow positive, but one random mode and the spectrum negative → corrected
     runs = [sv_run(0.5, [1.0, 2.0], [0.3, -0.1], [-1.0, 2.0])]
-    assert verdict_of("second-variation-along", runs).verdict == REPRODUCED
+    row = verdict_of("second-variation-along", runs)
+    assert row.verdict == REPRODUCED
+    # it holds on any surface, and the table says so
+    assert "an algebraic check, not evidence that steady states are extrema" in row.measurement.note
     assert verdict_of("second-variation-general", runs).verdict == CORRECTED
     # m = 1.5 with every variation negative: the paper's statement holds
     runs = [sv_run(1.5, [-1.0, -2.0], [-0.3, -0.1], [-3.0, -1.0])]
@@ -238,27 +247,61 @@ def test_k0_functional():
     assert verdict_of("k0-functional", runs).verdict == CONTRADICTED
 
 
+def power_law_areas(beta, n=20000):
+    """Areas whose exceedance is x^(-beta) from x = 1: the quantiles (i / n)^(-1/beta)."""
+    return np.sort((np.arange(1, n + 1) / n) ** (-1.0 / beta))
+
+
 def test_beta_and_similarity():
+    fig5 = dict(beta_x_min=2.0, beta_x_max=98.0)  # the fixed rule on a 100 x 100 lattice
     o = [
-        ocn(beta=0.44, area_cells=np.arange(1.0, 500.0), beta_x_min=10.0, beta_x_max=50.0),
-        ocn(beta=0.42, area_cells=np.arange(1.0, 500.0), beta_x_min=10.0, beta_x_max=50.0),
+        ocn(beta=0.44, area_cells=power_law_areas(0.44), **fig5),
+        ocn(beta=0.42, area_cells=power_law_areas(0.42), **fig5),
     ]
     row = verdict_of("beta-ocn", o)
     assert row.verdict == REPRODUCED
     assert row.measurement.value == pytest.approx(0.43) and row.measurement.spread == pytest.approx(
         0.01
     )
-    o_far = [ocn(beta=0.5, beta_x_min=10.0, beta_x_max=50.0)]
+    # the other fit ranges are refitted from the areas: a pure power law gives the same mean β
+    # on each. Tolerance 1e-3: the empirical P of 20000 quantiles is off by one sample in the
+    # ~2800 above x = 98, ~1e-4 in β over the 1.3-1.7 decades of a range
+    variants = cl.fit_range_betas(o)
+    assert len(variants) == len(cl.FIT_RANGE_VARIANTS)
+    assert [(lo, hi) for lo, hi, _ in variants] == [
+        (2.0, 98.0),
+        (5.0, 98.0),
+        (2.0, 49.0),
+        (5.0, 49.0),
+    ]
+    for _, _, beta in variants:
+        assert beta == pytest.approx(0.43, abs=1e-3)
+    assert "[5, 49]: 0.43" in row.measurement.note
+    # a lattice whose fit range is under MIN_FIT_DECADES (Fig. 3's 30 x 30: [2, 28], 1.15
+    # decades) is reported, not judged
+    small = ocn(
+        beta=0.60, area_cells=power_law_areas(0.6), ny=30, nx=30, beta_x_min=2.0, beta_x_max=28.0
+    )
+    row = verdict_of("beta-ocn", o + [small])
+    assert row.verdict == REPRODUCED and row.measurement.n_runs == 2
+    assert "30×30, β = 0.600" in row.measurement.note
+    assert verdict_of("beta-ocn", [small]).verdict == NOT_MEASURED
+    o_far = [ocn(beta=0.5, **fig5)]
     assert verdict_of("beta-ocn", o_far).verdict == CONTRADICTED
     # maximised OCNs do not count for γ = 0.5
-    assert verdict_of("beta-ocn", [ocn(beta=0.43, sense="max")]).verdict == NOT_MEASURED
-    l_close = [lem(beta=0.45, area_cells=np.arange(1.0, 400.0), beta_x_min=10.0, beta_x_max=40.0)]
+    assert verdict_of("beta-ocn", [ocn(beta=0.43, sense="max", **fig5)]).verdict == NOT_MEASURED
+    lem_range = dict(beta_x_min=2.0, beta_x_max=99.0)
+    l_close = [lem(beta=0.45, area_cells=power_law_areas(0.45), **lem_range)]
     assert verdict_of("ocn-lem-similarity", o + l_close).verdict == REPRODUCED
-    l_far = [lem(beta=0.60, area_cells=np.arange(1.0, 400.0), beta_x_min=10.0, beta_x_max=40.0)]
+    # the small lattice's OCN does not enter the comparison either
+    assert verdict_of("ocn-lem-similarity", o + [small] + l_close).measurement.value == (
+        pytest.approx(0.02)
+    )
+    l_far = [lem(beta=0.60, area_cells=power_law_areas(0.6), **lem_range)]
     row = verdict_of("ocn-lem-similarity", o + l_far)
     assert row.verdict == CONTRADICTED and row.measurement.value == pytest.approx(0.17)
     # LEM runs with diffusion are not compared (CI below the negligible-diffusion limit)
-    l_diff = [lem(beta=0.45, D=0.005, ci=100.0)]
+    l_diff = [lem(beta=0.45, D=0.005, ci=100.0, **lem_range)]
     assert verdict_of("ocn-lem-similarity", o + l_diff).verdict == NOT_MEASURED
 
 
@@ -354,3 +397,26 @@ def test_measure_functions_are_in_module():
     # every registry entry's measure lives in the claims module (no lambdas hiding values)
     for c in REGISTRY:
         assert c.measure.__module__ == cl.__name__
+
+
+def test_negligible_diffusion_is_measured_not_a_ci_threshold():
+    # the share of Σh that diffusion supports is the D = 0 grid identity's residual
+    assert cl.negligible_diffusion(lem(D=0.0))
+    # like m = 1.5 at CI = 1e5: diffusion carries ~40 % of Σh, so the D = 0 theory does not apply
+    assert not cl.negligible_diffusion(lem(D=0.005, ci=1e5, residual_d0_grid=-0.43))
+    # like m = 1 at CI = 1e4: ~1 %, it does, whatever the CI
+    assert cl.negligible_diffusion(lem(D=0.005, ci=1e4, residual_d0_grid=0.011))
+    share = cl.NEGLIGIBLE_DIFFUSION_SHARE
+    assert cl.negligible_diffusion(lem(D=0.005, residual_d0_grid=-share))
+    assert not cl.negligible_diffusion(lem(D=0.005, residual_d0_grid=share * 1.001))
+    # no measurement, or no erosion: not selected
+    assert not cl.negligible_diffusion(lem(D=0.005, ci=1e5))
+    assert not cl.negligible_diffusion(lem(K=0.0, D=0.005, residual_d0_grid=0.0))
+    # the claims that compare with the D = 0 theory follow the measured selection
+    fig5 = dict(beta_x_min=2.0, beta_x_max=98.0)
+    o = [ocn(beta=0.43, area_cells=power_law_areas(0.43), **fig5)]
+    near = dict(beta=0.44, area_cells=power_law_areas(0.44), beta_x_min=2.0, beta_x_max=99.0)
+    low_share = lem(D=0.005, ci=1e4, residual_d0_grid=0.011, **near)
+    assert verdict_of("ocn-lem-similarity", o + [low_share]).verdict == REPRODUCED
+    high_share = lem(D=0.005, ci=1e5, residual_d0_grid=-0.43, **near)
+    assert verdict_of("ocn-lem-similarity", o + [high_share]).verdict == NOT_MEASURED

@@ -236,15 +236,15 @@ def _representative(runs: Sequence[Record]) -> Record:
 def figure_second_variation(records: Sequence[Record]) -> Figure:
     """S2: the second variation of J2 = (U/K)^(1/m) ∫|∇h|^p against the paper's formula.
 
-    Runs: converged eroding steady states with negligible diffusion (D = 0 or CI ≥ 1e5, the
-    claims' selection) and m ≠ 1; one column per m. Top: the finite-difference curvature
-    d²J2[h + εg]/dε² of every stored variation divided by |paper's eq. 2nd_var_D0|, against the
-    variation's cross-flow fraction f⊥. The exact discrete second variation lies on the line
-    sign(1 − m)·(1 − (m + 1) f⊥) (it changes sign at f⊥ = 1/(m + 1)); the paper's formula is
-    sign(1 − m) whatever g. Bottom: J2 along h + εg for the first variation of each family of
-    one run, with the first-order term ε δJ2 removed (the steady state is not a critical point
-    of J2: δJ2 ≠ 0), against ½ δ²J2 ε² (exact, solid) and the paper's value (dashed), in units
-    of ½ |δ²J2_paper| ε_s² with ε = η ε_s.
+    Runs: converged eroding steady states with negligible diffusion (D = 0, or diffusion
+    supporting ≤ 5 % of Σh: ``claims.negligible_diffusion``) and m ≠ 1; one column per m. Top:
+    the finite-difference curvature d²J2[h + εg]/dε² of every stored variation divided by
+    |paper's eq. 2nd_var_D0|, against the variation's cross-flow fraction f⊥. The exact discrete
+    second variation lies on the line sign(1 − m)·(1 − (m + 1) f⊥) (it changes sign at
+    f⊥ = 1/(m + 1)); the paper's formula is sign(1 − m) whatever g. Bottom: J2 along h + εg for
+    the first variation of each family of one run, with the first-order term ε δJ2 removed (the
+    steady state is not a critical point of J2: δJ2 ≠ 0), against ½ δ²J2 ε² (exact, solid) and the
+    paper's value (dashed), in units of ½ |δ²J2_paper| ε_s² with ε = η ε_s.
     """
     from landvar.variational.claims import negligible_diffusion
 
@@ -258,7 +258,8 @@ def figure_second_variation(records: Sequence[Record]) -> Figure:
     ]
     if not runs:
         raise ValueError(
-            "no converged m != 1 steady state with D = 0 or CI >= 1e5 has a second-variation block"
+            "no converged m != 1 steady state with negligible diffusion (D = 0, or diffusion "
+            "supporting <= 5 % of sum h) has a second-variation block"
         )
     ms = sorted({_num(d, "m") for d in runs})
     fig = new_figure(3.3 * len(ms) + 0.4, 5.8)
@@ -322,8 +323,8 @@ def figure_second_variation(records: Sequence[Record]) -> Figure:
         _panel_title(
             ax,
             next(letters),
-            f"{_m_text(m)}: {n_d0} run(s) with $D=0$, {len(group) - n_d0} with "
-            f"$C_I\\geq10^5$\nmax |FD − exact| / |exact| = {worst:.0e}",
+            f"{_m_text(m)}: {n_d0} run(s) with $D=0$, {len(group) - n_d0} with $D>0$\n"
+            f"(diffusion $\\leq5\\%$ of $\\Sigma h$); max |FD − exact|/|exact| = {worst:.0e}",
         )
     for col, m in enumerate(ms):
         group = [d for d in runs if _num(d, "m") == m]
@@ -394,7 +395,7 @@ def _dual_groups(records: Sequence[Record]) -> dict[float, dict[str, list[Record
         if d.get("kind") == "lem":
             if not negligible_diffusion(d):
                 continue
-            label = "LEM, $D=0$" if _num(d, "D") == 0.0 else r"LEM, $C_I\geq10^5$"
+            label = "LEM, $D=0$" if _num(d, "D") == 0.0 else r"LEM, diffusion $\leq5\%$"
         elif d.get("kind") == "ocn":
             label = f"OCN, {'minimised' if d.get('sense') == 'min' else 'maximised'}"
         else:
@@ -405,7 +406,7 @@ def _dual_groups(records: Sequence[Record]) -> dict[float, dict[str, list[Record
 
 _GROUP_COLOURS = {
     "LEM, $D=0$": "#1f4e79",
-    r"LEM, $C_I\geq10^5$": "#56b4e9",
+    r"LEM, diffusion $\leq5\%$": "#56b4e9",
     "OCN, minimised": "#e69f00",
     "OCN, maximised": "#c0392b",
 }
@@ -415,7 +416,7 @@ _GROUP_COLOURS = {
 def figure_dual_perturbations(records: Sequence[Record]) -> Figure:
     """S3: relative change ΔE/E of E = Σ A^(1−m) under single-link reroutes, per m.
 
-    LEM: converged steady states with D = 0 or CI ≥ 1e5 (the claims' selection), their
+    LEM: converged steady states with negligible diffusion (the claims' selection), their
     steepest-descent networks; OCN: the optimised networks, grouped by m = 1 − γ and by whether
     they were minimised or maximised. Runs of a group are pooled; each histogram is normalised
     to the fraction of its moves per bin (symmetric-log axis; neutral moves, ΔE = 0 exactly, are

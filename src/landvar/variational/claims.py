@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from landvar.exceedance import fit_exceedance_exponent
 from landvar.variational.similarity import ks_distance
 
 REPRODUCED = "reproduced"
@@ -31,12 +32,24 @@ CORRECTED = "corrected"
 CONTRADICTED = "contradicted"
 NOT_MEASURED = "not measured"
 
-#: CI from which diffusion counts as negligible for the D = 0 theory (second variation, dual
-#: test, OCN comparison), besides D = 0 itself. On the unchannelled stripe (notes §5) the ratio
-#: of the diffusion to the erosion term, |H''| / (CI ξ^m |H'|), beyond 5 % of the width from the
-#: divide is at most 4e-4 (m = 0.5), 4e-3 (m = 1) and 2.8e-2 (m = 1.5) at CI = 1e5, but 0.3 for
-#: m = 1.5 at CI = 1e4 (closed_forms.stripe_profile).
-CI_NEGLIGIBLE_DIFFUSION = 1e5
+#: Largest share of Σh that diffusion may support for a D > 0 steady state to count as one the
+#: D = 0 theory applies to (second variation, dual test, OCN comparison). The share is measured,
+#: not assumed from CI: it is the D = 0 grid identity's relative residual
+#: (Σcell_area·h − uplift term)/Σh, i.e. the diffusion term of the exact grid identity
+#: (``residual_d0_grid``). 5 %: the claims it selects for are signs and exponents, which a few
+#: percent of diffusion-supported relief cannot flip; a CI threshold could not tell m = 1.5 at
+#: CI = 1e5 (diffusion carries ~40 % of Σh) from m = 0.5 there (~1 %).
+NEGLIGIBLE_DIFFUSION_SHARE = 0.05
+
+#: Fewest decades of a over which an exponent β counts as a power-law fit. The fixed rule's range
+#: [2, side − 2] cells spans log10((side − 2) / 2): 1.15 decades on the 30 × 30 lattice of Fig. 3
+#: (an illustration of network shapes) and 1.69 on the 100 × 100 lattice of Fig. 5, which the β
+#: claims are about.
+MIN_FIT_DECADES = 1.5
+
+#: Alternative fit ranges reported beside the fixed rule (not used for a verdict):
+#: (lower end in cells, upper end as a fraction of the fixed rule's upper end).
+FIT_RANGE_VARIANTS = ((2.0, 1.0), (5.0, 1.0), (2.0, 0.5), (5.0, 0.5))
 
 Diagnostics = Sequence[Mapping[str, object]]
 
@@ -134,13 +147,17 @@ def _diffusive(d: Mapping[str, object]) -> bool:
 
 
 def _negligible_diffusion(d: Mapping[str, object]) -> bool:
-    return _d0(d) or (_erosion(d) and _num(d, "ci") >= CI_NEGLIGIBLE_DIFFUSION)
+    if _d0(d):
+        return True
+    share = abs(_num(d, "residual_d0_grid"))  # NaN (not recorded) compares False
+    return _diffusive(d) and share <= NEGLIGIBLE_DIFFUSION_SHARE
 
 
 def negligible_diffusion(d: Mapping[str, object]) -> bool:
-    """Whether a diagnostics dict is an eroding run the D = 0 theory applies to (D = 0 or CI ≥
-    :data:`CI_NEGLIGIBLE_DIFFUSION`): the runs of the second-variation and dual claims, and of
-    the supplementary figures that show them."""
+    """Whether a diagnostics dict is an eroding run the D = 0 theory applies to: D = 0, or
+    D > 0 with diffusion supporting at most :data:`NEGLIGIBLE_DIFFUSION_SHARE` of Σh (the D = 0
+    grid identity's residual). The runs of the second-variation, dual and OCN-comparison
+    claims, and of the supplementary figures that show them."""
     return _negligible_diffusion(d)
 
 
@@ -213,6 +230,8 @@ def measure_ocn_energy(diags: Diagnostics, claim: Claim) -> Measurement:
 
 
 def measure_m1_invariance(diags: Diagnostics, claim: Claim) -> Measurement:
+    """Judged on every run's value, not on the spread alone: "the same mean elevation U/K"
+    needs K·mean(h)/U = 1 on each network (which bounds the spread too)."""
     runs = [
         d
         for d in _lem(diags)
@@ -224,16 +243,18 @@ def measure_m1_invariance(diags: Diagnostics, claim: Claim) -> Measurement:
     groups = {k: v for k, v in groups.items() if len(v) >= 2}
     if not groups:
         return _none("fewer than 2 m = 1, D = 0 steady states on one grid")
-    spreads, values, grid_dev = [], [], []
+    spreads, f_spreads, values, grid_dev = [], [], [], []
     for group in groups.values():
         r = np.array([_num(d, "K") * _num(d, "mean_h_interior") / _num(d, "U") for d in group])
         f = np.array([_num(d, "mean_F") for d in group])
         spreads.append(float((r.max() - r.min()) / r.mean()))
+        f_spreads.append(float((f.max() - f.min()) / f.mean()))
         values.extend(r)
         grid_dev.append(float(np.max(np.abs(r / f - 1.0))))
-    worst = max(spreads)
-    n = sum(len(v) for v in groups.values())
     vals = np.array(values)
+    off = float(np.max(np.abs(vals - 1.0)))
+    spread = max(spreads)
+    n = vals.size
     trap = np.array(
         [
             _num(d, "K") * _num(d, "mean_h_trapezoid") / _num(d, "U")
@@ -242,14 +263,15 @@ def measure_m1_invariance(diags: Diagnostics, claim: Claim) -> Measurement:
         ]
     )
     return Measurement(
-        worst,
-        float(vals.std()),
+        off,
+        spread,
         n,
-        worst <= claim.tolerance,
+        off <= claim.tolerance,
         bool(max(grid_dev) <= claim.corrected_tolerance),
-        f"spread (max−min)/mean of K·mean(h)/U over networks: {_e(worst)}; "
-        f"K·mean(h)/U = {_g(vals.mean())} ± {_g(vals.std())} ({n} runs)",
+        f"K·mean(h)/U = {_g(vals.mean())} ± {_g(vals.std())} ({n} runs): max |K·mean(h)/U − 1| "
+        f"= {_e(off)}; spread (max−min)/mean over networks {_e(spread)}",
         f"interior-node means; trapezoid (continuum) means give {_g(trap.mean())}. "
+        f"The spread of the link factor mean(F) over the same networks is {_e(max(f_spreads))}; "
         f"K·mean(h)/(U·mean F) − 1 up to {_e(max(grid_dev))}",
     )
 
@@ -327,7 +349,7 @@ def _fd_agreement(runs):
 def measure_sv_along(diags: Diagnostics, claim: Claim) -> Measurement:
     runs = _sv_runs(diags)
     if not runs:
-        return _none("no m ≠ 1 steady states with D = 0 or CI ≥ 1e5")
+        return _none(f"no m ≠ 1 steady states with {_NEGL_SET}")
     good, total = _sign_counts(runs, "sv_along_fd")
     frac = good / total if total else math.nan
     paper_dev = max(
@@ -344,6 +366,9 @@ def measure_sv_along(diags: Diagnostics, claim: Claim) -> Measurement:
         None,
         f"{good}/{total} along-flow variations (g = φ(h)) have the sign of 1 − m "
         f"({len(runs)} run(s))",
+        "an algebraic check, not evidence that steady states are extrema: along ∇h the "
+        "curvature of |∇h|^p is p(p − 1)|∇h|^(p−2)(∂g/∂n)², with the sign of 1 − m on any "
+        "surface, steady or not. "
         f"FD curvature vs full analytic formula: max rel. diff {_e(_fd_agreement(runs))}; "
         f"paper's eq. 2nd_var_D0 vs full, along-flow: max rel. diff {_e(paper_dev)} — on the "
         f"lattice φ(h) is along the flow only up to a cross-flow fraction {cross_txt} of its "
@@ -355,7 +380,7 @@ def measure_sv_along(diags: Diagnostics, claim: Claim) -> Measurement:
 def measure_sv_general(diags: Diagnostics, claim: Claim) -> Measurement:
     runs = _sv_runs(diags)
     if not runs:
-        return _none("no m ≠ 1 steady states with D = 0 or CI ≥ 1e5")
+        return _none(f"no m ≠ 1 steady states with {_NEGL_SET}")
     indefinite = 0
     ratios = []
     for d in runs:
@@ -401,7 +426,7 @@ def measure_j2_critical(diags: Diagnostics, claim: Claim) -> Measurement:
             if tag == "along":  # g = φ(h): ∫g is far from 0, so p∫g is a usable reference
                 deviation.append(np.abs(first - d0) / np.abs(d0))
     if not linear:
-        return _none("no m ≠ 1 steady states with D = 0 or CI ≥ 1e5 and first variations")
+        return _none(f"no m ≠ 1 steady states with {_NEGL_SET} and first variations")
     ratio = _finite(np.concatenate(linear))
     dev = _finite(np.concatenate(deviation)) if deviation else np.empty(0)
     med_dev = float(np.median(dev)) if dev.size else math.nan
@@ -430,7 +455,7 @@ def measure_dual(diags: Diagnostics, claim: Claim) -> Measurement:
         and np.isfinite(_num(d, "dual_frac_increase_nonneutral"))
     ]
     if not runs:
-        return _none("no m ≠ 1 steady states with D = 0 or CI ≥ 1e5")
+        return _none(f"no m ≠ 1 steady states with {_NEGL_SET}")
     by_m: dict[float, list[float]] = {}
     for d in runs:
         by_m.setdefault(_num(d, "m"), []).append(_num(d, "dual_frac_increase_nonneutral"))
@@ -478,20 +503,77 @@ def measure_k0(diags: Diagnostics, claim: Claim) -> Measurement:
     )
 
 
+def _fit_decades(d: Mapping[str, object]) -> float:
+    """Decades spanned by the fixed-rule fit range of a run (NaN if not recorded)."""
+    return math.log10(_num(d, "beta_x_max") / _num(d, "beta_x_min"))
+
+
+def _power_law_runs(runs: Sequence[Mapping[str, object]]) -> list[Mapping[str, object]]:
+    """The runs whose fit range spans at least :data:`MIN_FIT_DECADES`."""
+    return [d for d in runs if _fit_decades(d) >= MIN_FIT_DECADES]
+
+
+def _lattice(d: Mapping[str, object]) -> str:
+    return f"{int(_num(d, 'ny'))}×{int(_num(d, 'nx'))}"
+
+
+def fit_range_betas(runs: Sequence[Mapping[str, object]]) -> list[tuple[float, float, float]]:
+    """Mean β over ``runs`` for each range of :data:`FIT_RANGE_VARIANTS`.
+
+    Each run is refitted from its sorted areas (``area_cells``) with the fixed rule's procedure
+    on ``[lo, fraction × beta_x_max]``. Returns ``(lo, hi, mean β)`` per range; a range is left
+    out if any run cannot be fitted on it (fewer than 3 usable points).
+    """
+    out = []
+    for lo, fraction in FIT_RANGE_VARIANTS:
+        betas = []
+        for d in runs:
+            hi = fraction * _num(d, "beta_x_max")
+            try:
+                betas.append(fit_exceedance_exponent(_arr(d, "area_cells"), lo, hi).beta)
+            except ValueError:
+                break
+        else:
+            out.append((lo, fraction * _num(runs[0], "beta_x_max"), float(np.mean(betas))))
+    return out
+
+
+def _range_text(variants: Sequence[tuple[float, float, float]]) -> str:
+    return ", ".join(f"[{_g(lo)}, {_g(hi)}]: {beta:.3f}" for lo, hi, beta in variants)
+
+
 def measure_beta(diags: Diagnostics, claim: Claim) -> Measurement:
-    runs = [
+    candidates = [
         d
         for d in _ocn(diags)
         if _num(d, "m") == 0.5 and d.get("sense") == "min" and np.isfinite(_num(d, "beta"))
     ]
+    runs = _power_law_runs(candidates)
     if not runs:
-        return _none("no γ = 0.5 minimised OCNs")
+        return _none(
+            f"no γ = 0.5 minimised OCN with a fit range of {MIN_FIT_DECADES:g} decades or more"
+        )
     b = np.array([_num(d, "beta") for d in runs])
+    left = [d for d in candidates if d not in runs]
+    notes = [
+        f"fit range [{_g(_num(runs[0], 'beta_x_min'))}, {_g(_num(runs[0], 'beta_x_max'))}] "
+        f"cells on {', '.join(sorted({_lattice(d) for d in runs}))}"
+    ]
+    variants = fit_range_betas(runs)
+    if variants:
+        notes.append("mean β on other ranges " + _range_text(variants))
+    if left:
+        lb = np.array([_num(d, "beta") for d in left])
+        notes.append(
+            f"not judged (fit range < {MIN_FIT_DECADES:g} decades): "
+            f"{', '.join(sorted({_lattice(d) for d in left}))}, β = {lb.mean():.3f}"
+            + (f" ± {lb.std():.3f}" if lb.size > 1 else "")
+        )
     lem = _finite(
         [_num(d, "beta") for d in _lem(diags) if _num(d, "m") == 0.5 and _negligible_diffusion(d)]
     )
-    lo = _num(runs[0], "beta_x_min")
-    hi = _num(runs[0], "beta_x_max")
+    if lem.size:
+        notes.append(f"LEM m = 0.5: β = {lem.mean():.3f} ± {lem.std():.3f}")
     return Measurement(
         float(b.mean()),
         float(b.std()),
@@ -499,8 +581,7 @@ def measure_beta(diags: Diagnostics, claim: Claim) -> Measurement:
         bool(abs(b.mean() - 0.43) <= claim.tolerance),
         None,
         f"β = {b.mean():.3f} ± {b.std():.3f} over {len(runs)} OCN(s)",
-        f"fit range of the first run [{_g(float(lo))}, {_g(float(hi))}] cells"
-        + (f"; LEM m = 0.5: β = {lem.mean():.3f} ± {lem.std():.3f}" if lem.size else ""),
+        "; ".join(notes),
     )
 
 
@@ -508,16 +589,20 @@ def measure_similarity(diags: Diagnostics, claim: Claim) -> Measurement:
     pairs = []
     for m in sorted({_num(d, "m") for d in _ocn(diags)}):
         sense = "min" if m < 1 else "max"
-        o = [
-            d
-            for d in _ocn(diags)
-            if _num(d, "m") == m and d.get("sense") == sense and np.isfinite(_num(d, "beta"))
-        ]
-        lm = [
-            d
-            for d in _lem(diags)
-            if _num(d, "m") == m and _negligible_diffusion(d) and np.isfinite(_num(d, "beta"))
-        ]
+        o = _power_law_runs(
+            [
+                d
+                for d in _ocn(diags)
+                if _num(d, "m") == m and d.get("sense") == sense and np.isfinite(_num(d, "beta"))
+            ]
+        )
+        lm = _power_law_runs(
+            [
+                d
+                for d in _lem(diags)
+                if _num(d, "m") == m and _negligible_diffusion(d) and np.isfinite(_num(d, "beta"))
+            ]
+        )
         if o and lm:
             pairs.append((m, lm, o))
     if not pairs:
@@ -812,7 +897,11 @@ def measure_fig6(diags: Diagnostics, claim: Claim) -> Measurement:
 # --------------------------------------------------------------------------- the registry
 
 _D0_ONLY = "D = 0 steady states"
-_NEGL = "steady states with D = 0 or CI ≥ 1e5, m ≠ 1"
+_NEGL_SET = (
+    f"D = 0, or D > 0 with diffusion supporting ≤ {NEGLIGIBLE_DIFFUSION_SHARE:.0%} of Σh (the "
+    "D = 0 grid identity's residual)"
+)
+_NEGL = f"steady states with {_NEGL_SET}, m ≠ 1"
 
 REGISTRY: tuple[Claim, ...] = (
     Claim(
@@ -850,11 +939,12 @@ REGISTRY: tuple[Claim, ...] = (
         statement="For m = 1 (D = 0) all steady states have the same mean elevation U/K, "
         "whatever their network.",
         paper_value="K·mean(h)/U = 1 for every network",
-        method="m = 1, D = 0 steady states on one grid with different seeds: spread "
-        "(max−min)/mean of K·mean(h)/U (interior-node means)",
+        method="m = 1, D = 0 steady states on one grid with different seeds: K·mean(h)/U of "
+        "each (interior-node means), judged by its largest distance from 1; the spread "
+        "(max−min)/mean over networks is reported beside it",
         tolerance=1e-3,
-        tolerance_text="spread ≤ 1e-3 (1000× the solver tolerance, well below link-factor "
-        "differences between networks)",
+        tolerance_text="|K·mean(h)/U − 1| ≤ 1e-3 for every run (1000× the solver tolerance; "
+        "the link factor alone moves it by O(0.1))",
         corrected_statement="on the D∞ grid K·mean(h)/U = mean(F) exactly, which depends on the "
         "network through the flow directions (notes §5)",
         corrected_tolerance=1e-5,
@@ -898,7 +988,9 @@ REGISTRY: tuple[Claim, ...] = (
         statement="δ²J2 has the sign of (1 − m): minima for 0 < m < 1, maxima for m > 1 — "
         "checked for variations along the flow (∇g ∥ ∇h), where the paper's formula is exact.",
         paper_value="sign(δ²J2) = sign(1 − m)",
-        method=f"{_NEGL}: FD curvature d²J2[h + εg]/dε² (Richardson) for g = φ_j(h), j = 1…4",
+        method=f"{_NEGL}: FD curvature d²J2[h + εg]/dε² (Richardson) for g = φ_j(h), j = 1…4 "
+        "(algebraic: the sign along ∇h holds on any surface, so it does not show that steady "
+        "states are extrema)",
         tolerance=0.0,
         tolerance_text="every variation (a sign claim has no slack)",
         corrected_statement=None,
@@ -976,9 +1068,10 @@ REGISTRY: tuple[Claim, ...] = (
         where="§5 (Fig. 5a)",
         statement="Greedy (feasible) OCNs with γ = 0.5 have P(a ≥ x) ~ x^(−β) with β ≈ 0.43.",
         paper_value="β ≈ 0.43",
-        method="γ = 0.5 minimised OCNs: β by the fixed fit rule of landvar.variational.exceedance "
-        "(interior nodes, range [2, min(nx, ny) − 2] cells, OLS on 20 log-spaced points); "
-        "mean ± std over seeds",
+        method="γ = 0.5 minimised OCNs on lattices whose fit range spans at least "
+        f"{MIN_FIT_DECADES:g} decades (Fig. 5's, not Fig. 3's 30 × 30): β by the fixed fit rule "
+        "of landvar.exceedance (interior nodes, range [2, min(nx, ny) − 2] cells, OLS on 20 "
+        "log-spaced points); mean ± std over seeds; the mean on other ranges beside it",
         tolerance=0.035,
         tolerance_text="|β − 0.43| ≤ 0.035 (half the gap to the near-global-optimum 0.5, so the "
         "two regimes stay distinguishable)",
@@ -992,8 +1085,9 @@ REGISTRY: tuple[Claim, ...] = (
         statement="OCNs (minimised for m = 0.5, maximised for m = 1.5) and LEM steady states have "
         "very similar power-law distributions of a at small a.",
         paper_value="similar exponents",
-        method="per m: Δβ = mean β_LEM − mean β_OCN (same fit rule; LEM runs with D = 0 or "
-        "CI ≥ 1e5); two-sample KS distance on the common fit range as a secondary statistic",
+        method="per m: Δβ = mean β_LEM − mean β_OCN (same fit rule, runs whose fit range spans "
+        f"at least {MIN_FIT_DECADES:g} decades; LEM runs with {_NEGL_SET}); two-sample KS "
+        "distance on the common fit range as a secondary statistic",
         tolerance=0.035,
         tolerance_text="|Δβ| ≤ 0.035 (the resolution the paper needs to tell 0.43 from 0.5)",
         corrected_statement=None,
@@ -1002,10 +1096,11 @@ REGISTRY: tuple[Claim, ...] = (
     ),
     Claim(
         id="channelization-threshold",
-        where="§2 (Fig. 2; CI_cr ≈ 37 for m = 1 on the stripe)",
+        where="§2 (Fig. 2)",
         statement="Steady states are smooth and unchannelled at low CI and channelled above a "
         "critical CI.",
-        paper_value="CI_cr ≈ 37 (m = 1, stripe)",
+        paper_value="one transition per series (qualitative; the value, CI_cr ≈ 37 at m = 1, is "
+        "row ci-critical-m1)",
         method="steady states with K, D > 0 grouped by m and grid: the largest specific "
         "catchment area a over the distance l between the h = 0 edges, against CI",
         tolerance=1.0,
