@@ -9,6 +9,7 @@ from landvar.variational import claims as cl
 from landvar.variational.claims import (
     CONTRADICTED,
     CORRECTED,
+    INCONCLUSIVE,
     NOT_MEASURED,
     REGISTRY,
     REPRODUCED,
@@ -52,6 +53,9 @@ def test_verdict_table():
     assert verdict(False, False) == CONTRADICTED
     assert verdict(False, None) == CONTRADICTED
     assert verdict(None, True) == NOT_MEASURED
+    assert verdict(True, None, conclusive=False) == INCONCLUSIVE
+    assert verdict(False, True, conclusive=False) == INCONCLUSIVE
+    assert verdict(None, None, conclusive=False) == NOT_MEASURED
 
 
 def test_registry_covers_issue_claims():
@@ -323,25 +327,59 @@ def test_channelization_threshold():
 
 
 def test_fig6_profile():
-    def run(ci, full):
-        return lem(D=0.005, ci=ci, ny=101, nx=701, profile_fullness=full)
+    def run(ci, full, seed=0, relief=10.0):
+        profile = np.array([0.0, relief, 0.0])
+        return lem(
+            D=0.005, ci=ci, ny=101, nx=701, length=100.0, profile_fullness=full,
+            profile_h=profile, seed=seed,
+        )  # fmt: skip
 
-    assert (
-        verdict_of("fig6-flatter-profile", [run(10, 0.6), run(100, 0.7), run(1e3, 0.8)]).verdict
-        == REPRODUCED
-    )
-    assert (
-        verdict_of("fig6-flatter-profile", [run(10, 0.6), run(100, 0.7), run(1e3, 0.65)]).verdict
-        == CONTRADICTED
-    )
+    def shape(runs):
+        return verdict_of("fig6-flatter-profile", runs)
+
+    # two seeds per CI, each step beyond twice the seed spread (0.01): resolved
+    rising = [run(ci, f + e, seed) for ci, f in ((10, 0.6), (100, 0.7), (1e3, 0.8))
+              for seed, e in ((1, -0.005), (2, 0.005))]  # fmt: skip
+    assert shape(rising).verdict == REPRODUCED
+    falling = [run(ci, f + e, seed) for ci, f in ((10, 0.6), (100, 0.7), (1e3, 0.65))
+               for seed, e in ((1, -0.005), (2, 0.005))]  # fmt: skip
+    assert shape(falling).verdict == CONTRADICTED
+    # a step within the seed spread (0.2) cannot be told from seed-to-seed variation
+    noisy = [run(ci, f + e, seed) for ci, f in ((10, 0.6), (100, 0.7))
+             for seed, e in ((1, -0.1), (2, 0.1))]  # fmt: skip
+    assert shape(noisy).verdict == INCONCLUSIVE
+    # one seed per CI: the spread is unknown, whatever the trend
+    row = shape([run(10, 0.6), run(100, 0.7), run(1e3, 0.8)])
+    assert row.verdict == INCONCLUSIVE and "(1 seed)" in row.measurement.summary
+    # the null: the 1-D unchannelled profile, which gets more peaked with CI
+    assert "Null, the 1-D unchannelled profile" in row.measurement.note
+    # relief is a claim of its own
+    relief = [run(10, 0.6, relief=30.0), run(100, 0.7, relief=20.0), run(1e3, 0.5, relief=5.0)]
+    row = verdict_of("fig6-relief", relief)
+    assert row.verdict == REPRODUCED and "(U l²/D)·H(0)" in row.measurement.note
+    relief[2] = run(1e3, 0.5, relief=25.0)
+    assert verdict_of("fig6-relief", relief).verdict == CONTRADICTED
     # square domains are not Fig. 6
-    assert (
-        verdict_of(
-            "fig6-flatter-profile",
-            [lem(D=0.005, ci=10, profile_fullness=0.6), lem(D=0.005, ci=100, profile_fullness=0.7)],
-        ).verdict
-        == NOT_MEASURED
-    )
+    square = [
+        lem(D=0.005, ci=10, profile_fullness=0.6, profile_h=np.ones(3)),
+        lem(D=0.005, ci=100, profile_fullness=0.7, profile_h=np.ones(3)),
+    ]
+    assert shape(square).verdict == NOT_MEASURED
+    assert verdict_of("fig6-relief", square).verdict == NOT_MEASURED
+
+
+def test_unchannelled_fullness_null():
+    # CI = 0: H = (1/4 - xi^2)/2, mean over [0, 1/2] 1/12, H(0) = 1/8: fullness 2/3 exactly;
+    # the trapezoid rule on 2001 nodes is within (1/2000)^2 / 6 ~ 4e-8 of it
+    assert cl.unchannelled_fullness(0.0, 0.5) == pytest.approx(2.0 / 3.0, abs=1e-7)
+    assert cl.unchannelled_profile(0.0, 1.0)[1] == pytest.approx(0.125, rel=1e-12)
+    # erosion steepens the flanks near the edges first: more peaked with CI, for every m, and
+    # lower
+    for m in (0.5, 1.0, 1.5):
+        profiles = [cl.unchannelled_profile(ci, m) for ci in (10.0, 100.0, 1000.0)]
+        full, relief = zip(*profiles, strict=True)
+        assert full[0] > full[1] > full[2]
+        assert relief[0] > relief[1] > relief[2]
 
 
 def test_stability_counts_unstable_steady_states_by_grid():

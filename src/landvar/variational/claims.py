@@ -12,6 +12,8 @@ Verdicts (:func:`verdict`):
 - ``reproduced`` — the paper's statement holds within the tolerance;
 - ``corrected`` — it fails, but the corrected statement (notes §6) holds;
 - ``contradicted`` — it fails and no corrected form holds (or none is offered);
+- ``inconclusive`` — the measurement cannot separate the claim from its null, from the spread
+  over seeds or from discretisation (the measure says which);
 - ``not measured`` — the diagnostics contain no run the claim applies to.
 """
 
@@ -30,6 +32,7 @@ from landvar.variational.similarity import ks_distance
 REPRODUCED = "reproduced"
 CORRECTED = "corrected"
 CONTRADICTED = "contradicted"
+INCONCLUSIVE = "inconclusive"
 NOT_MEASURED = "not measured"
 
 #: Largest share of Σh that diffusion may support for a D > 0 steady state to count as one the
@@ -65,6 +68,7 @@ class Measurement:
     corrected_holds: bool | None
     summary: str
     note: str = ""
+    conclusive: bool = True  # False: cannot be told from its null, seeds or discretisation
 
 
 @dataclass(frozen=True)
@@ -92,13 +96,16 @@ class Row:
 
     @property
     def verdict(self) -> str:
-        return verdict(self.measurement.paper_holds, self.measurement.corrected_holds)
+        m = self.measurement
+        return verdict(m.paper_holds, m.corrected_holds, m.conclusive)
 
 
-def verdict(paper_holds: bool | None, corrected_holds: bool | None) -> str:
+def verdict(paper_holds: bool | None, corrected_holds: bool | None, conclusive: bool = True) -> str:
     """The verdict of a measurement (see the module docstring)."""
     if paper_holds is None:
         return NOT_MEASURED
+    if not conclusive:
+        return INCONCLUSIVE
     if paper_holds:
         return REPRODUCED
     if corrected_holds:
@@ -851,37 +858,122 @@ def _relief(d: Mapping[str, object]) -> float:
     return float(h.max()) if h.size else math.nan
 
 
-def measure_fig6(diags: Diagnostics, claim: Claim) -> Measurement:
+def _long_groups(diags: Diagnostics, key: str) -> dict[tuple[float, int, int], list]:
+    """Long-domain (aspect ≥ 3) steady states with K, D > 0 and a finite ``key``, by (m, grid),
+    groups of at least two CI values."""
     runs = [
         d
         for d in _lem(diags)
         if _diffusive(d)
-        and np.isfinite(_num(d, "profile_fullness"))
+        and np.isfinite(_num(d, key))
         and max(_num(d, "nx"), _num(d, "ny")) >= 3 * min(_num(d, "nx"), _num(d, "ny"))
     ]
-    groups = {k: v for k, v in _groups(runs).items() if len(v) >= 2}
+    groups = _groups(runs)
+    return {k: v for k, v in groups.items() if len({_num(d, "ci") for d in v}) >= 2}
+
+
+def _by_ci(group: Sequence[Mapping[str, object]], value) -> list[tuple[float, np.ndarray]]:
+    """(CI, values over the seeds at that CI), CI ascending."""
+    out: dict[float, list[float]] = {}
+    for d in group:
+        out.setdefault(_num(d, "ci"), []).append(value(d))
+    return [(ci, np.array(v)) for ci, v in sorted(out.items())]
+
+
+def unchannelled_profile(ci: float, m: float, points: int = 2001) -> tuple[float, float]:
+    """Fullness mean(H)/max(H) and relief H(0) of the 1-D unchannelled stripe profile
+    (``closed_forms.stripe_profile``, H in units of U l²/D): what the profile does with CI
+    without channels. Trapezoid rule on ``points`` nodes of the half-width (error ~1e-7)."""
+    from landvar.variational.closed_forms import stripe_profile
+
+    xi = np.linspace(0.0, 0.5, points)
+    h = stripe_profile(xi, ci, m)[0]
+    mean = float(np.sum((h[1:] + h[:-1]) * np.diff(xi)) / (2.0 * 0.5))
+    return mean / float(h[0]), float(h[0])
+
+
+def unchannelled_fullness(ci: float, m: float, points: int = 2001) -> float:
+    """mean(H)/max(H) of :func:`unchannelled_profile`."""
+    return unchannelled_profile(ci, m, points)[0]
+
+
+def measure_fig6_relief(diags: Diagnostics, claim: Claim) -> Measurement:
+    groups = _long_groups(diags, "profile_fullness")
+    groups = {k: [d for d in g if np.isfinite(_relief(d))] for k, g in groups.items()}
+    if not any(len(g) >= 2 for g in groups.values()):
+        return _none("fewer than 2 long-domain steady states of one m")
+    parts, nulls, falling, n = [], [], True, 0
+    for (m, ny, nx), group in sorted(groups.items()):
+        series = _by_ci(group, _relief)
+        means = np.array([v.mean() for _, v in series])
+        if np.any(np.diff(means) >= -claim.tolerance):
+            falling = False
+        n += len(group)
+        parts.append(
+            f"{_m_label(m)} {ny}×{nx}: "
+            + ", ".join(f"CI {_g(ci)} → {_g(v.mean())} m" for ci, v in series)
+        )
+        d = group[0]
+        scale = _num(d, "U") * _num(d, "length") ** 2 / _num(d, "D")
+        nulls.append(
+            f"{_m_label(m)}: "
+            + ", ".join(
+                f"CI {_g(ci)} → {_g(scale * unchannelled_profile(ci, m)[1])} m" for ci, _ in series
+            )
+        )
+    return Measurement(
+        float(n),
+        None,
+        n,
+        falling,
+        None,
+        "relief max(h̄) of the mean profile: " + "; ".join(parts),
+        "null, the 1-D unchannelled profile's relief (U l²/D)·H(0) (no channels): "
+        + "; ".join(nulls)
+        + ": lower relief with CI is expected with or without channels",
+    )
+
+
+def measure_fig6(diags: Diagnostics, claim: Claim) -> Measurement:
+    """The shape (fullness) of the mean profile against CI, judged against the seed spread.
+
+    A trend counts only where consecutive CI means differ by more than twice the larger
+    standard deviation over seeds; with fewer than two seeds at a CI the spread is unknown and
+    the verdict inconclusive. The 1-D unchannelled profile's fullness at the same CI is the
+    null (what the shape does without channels).
+    """
+    groups = _long_groups(diags, "profile_fullness")
     if not groups:
         return _none("fewer than 2 long-domain steady states of one m")
-    parts, increasing = [], True
+    parts, nulls, increasing, decreasing, conclusive, n = [], [], True, False, True, 0
     for (m, ny, nx), group in sorted(groups.items()):
-        group = sorted(group, key=lambda d: _num(d, "ci"))
-        full = np.array([_num(d, "profile_fullness") for d in group])
-        if np.any(np.diff(full) <= claim.tolerance):
-            increasing = False
+        series = _by_ci(group, lambda d: _num(d, "profile_fullness"))
+        n += len(group)
+        if min(v.size for _, v in series) < 2:
+            conclusive = False
+        for (_, a), (_, b) in zip(series[:-1], series[1:], strict=True):
+            # seed spread of the step's ends; unknown (NaN) with a single seed at either end
+            sd = max(a.std(ddof=1), b.std(ddof=1)) if min(a.size, b.size) > 1 else math.nan
+            step = b.mean() - a.mean()
+            if not step > 2.0 * sd:  # NaN spread: not a resolved increase
+                increasing = False
+            if step < -2.0 * sd:
+                decreasing = True
         parts.append(
             f"{_m_label(m)} {ny}×{nx}: "
             + ", ".join(
-                f"CI {_g(_num(d, 'ci'))} → {f:.3f}" for d, f in zip(group, full, strict=True)
+                f"CI {_g(ci)} → {v.mean():.3f}"
+                + (f" ± {v.std(ddof=1):.3f}" if v.size > 1 else "")
+                + f" ({v.size} seed{'s' if v.size > 1 else ''})"
+                for ci, v in series
             )
         )
-    n = sum(len(g) for g in groups.values())
-    relief = "; ".join(
-        ", ".join(
-            f"CI {_g(_num(d, 'ci'))}: {_g(_relief(d))} m"
-            for d in sorted(group, key=lambda d: _num(d, "ci"))
+        nulls.append(
+            f"{_m_label(m)}: "
+            + ", ".join(f"CI {_g(ci)} → {unchannelled_fullness(ci, m):.3f}" for ci, _ in series)
         )
-        for _, group in sorted(groups.items())
-    )
+    if conclusive and not increasing and not decreasing:
+        conclusive = False  # every step within the seed spread
     return Measurement(
         float(n),
         None,
@@ -889,8 +981,15 @@ def measure_fig6(diags: Diagnostics, claim: Claim) -> Measurement:
         increasing,
         None,
         "profile fullness mean(h̄)/max(h̄): " + "; ".join(parts),
-        f"the profile's relief max(h̄) falls with CI ({relief}): 'flatter' in absolute height "
-        "holds trivially; the claim is read as the shape the caption calls 'more uniform'",
+        (
+            ""
+            if conclusive
+            else "fewer than two seeds at a CI, or every change within twice the "
+            "seed spread: the trend is not separated from seed-to-seed variation. "
+        )
+        + "Null, the 1-D unchannelled profile (no channels): "
+        + "; ".join(nulls),
+        conclusive,
     )
 
 
@@ -1158,15 +1257,31 @@ REGISTRY: tuple[Claim, ...] = (
         measure=measure_ci_critical_trend,
     ),
     Claim(
+        id="fig6-relief",
+        where="§6 (Fig. 6a)",
+        statement="On the long domain, higher CI gives a flatter mean elevation profile h̄: "
+        "lower relief.",
+        paper_value="relief falls with CI",
+        method="long-domain steady states: relief max(h̄) of the profile averaged over "
+        "100 < x < 600 m (mean over seeds), against CI",
+        tolerance=0.0,
+        tolerance_text="strictly decreasing with CI",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_fig6_relief,
+    ),
+    Claim(
         id="fig6-flatter-profile",
         where="§6 (Fig. 6a)",
-        statement="On the long domain, higher CI gives a flatter (more uniform) mean elevation "
+        statement="On the long domain, higher CI gives a more uniform (fuller) mean elevation "
         "profile h̄.",
-        paper_value="monotone in CI",
+        paper_value="fullness increases with CI",
         method="long-domain steady states: fullness mean(h̄)/max(h̄) of the profile averaged "
-        "over 100 < x < 600 m, against CI",
+        "over 100 < x < 600 m, mean ± std over seeds, against CI; null: the 1-D unchannelled "
+        "profile's fullness at the same CI",
         tolerance=0.0,
-        tolerance_text="strictly increasing with CI",
+        tolerance_text="each CI step raises the mean by more than twice the seed spread "
+        "(inconclusive with fewer than two seeds per CI)",
         corrected_statement=None,
         corrected_tolerance=None,
         measure=measure_fig6,
