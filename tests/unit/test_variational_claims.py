@@ -72,6 +72,8 @@ def test_registry_covers_issue_claims():
         "beta-ocn",
         "ocn-lem-similarity",
         "channelization-threshold",
+        "fig6-relief",
+        "m1-saddle",
         "fig6-flatter-profile",
         "steady-states-stable",
     }
@@ -458,3 +460,21 @@ def test_negligible_diffusion_is_measured_not_a_ci_threshold():
     assert verdict_of("ocn-lem-similarity", o + [low_share]).verdict == REPRODUCED
     high_share = lem(D=0.005, ci=1e5, residual_d0_grid=-0.43, **near)
     assert verdict_of("ocn-lem-similarity", o + [high_share]).verdict == NOT_MEASURED
+
+
+def test_m1_saddle_or_degenerate():
+    def run(up, down, **kw):
+        fields = dict(m=1.0, dual_n_valid=2000, dual_frac_increase=up, dual_frac_decrease=down)
+        return lem(**{**fields, **kw})
+
+    # every reroute neutral (Σa⁰ is the node count): degenerate, the corrected statement
+    row = verdict_of("m1-saddle", [run(0.0, 0.0), run(0.0, 0.0)])
+    assert row.verdict == CORRECTED and row.measurement.value == 1.0
+    assert "100 % of 4000" in row.measurement.summary
+    # moves of both signs in every run: the paper's saddle
+    assert verdict_of("m1-saddle", [run(0.3, 0.2), run(0.1, 0.4)]).verdict == REPRODUCED
+    # one sign only: neither a saddle nor degenerate
+    assert verdict_of("m1-saddle", [run(0.5, 0.0)]).verdict == CONTRADICTED
+    # m ≠ 1 and runs with diffusion are not used
+    assert verdict_of("m1-saddle", [run(0.0, 0.0, m=0.5)]).verdict == NOT_MEASURED
+    assert verdict_of("m1-saddle", [run(0.0, 0.0, D=0.005, ci=100.0)]).verdict == NOT_MEASURED

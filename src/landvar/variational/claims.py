@@ -488,6 +488,39 @@ def measure_dual(diags: Diagnostics, claim: Claim) -> Measurement:
     )
 
 
+def measure_m1_saddle(diags: Diagnostics, claim: Claim) -> Measurement:
+    """m = 1: are the steady states saddles (reroutes of both signs) or degenerate (none)?"""
+    runs = [
+        d
+        for d in _lem(diags)
+        if _negligible_diffusion(d)
+        and _num(d, "m") == 1.0
+        and _num(d, "dual_n_valid") > 0
+        and np.isfinite(_num(d, "dual_frac_increase"))
+    ]
+    if not runs:
+        return _none(f"no m = 1 steady states with {_NEGL_SET} and a dual test")
+    up = np.array([_num(d, "dual_frac_increase") for d in runs])
+    down = np.array([_num(d, "dual_frac_decrease") for d in runs])
+    moves = int(sum(_num(d, "dual_n_valid") for d in runs))
+    neutral = 1.0 - float(np.mean(up + down))
+    both_signs = bool(np.all(up > claim.tolerance) and np.all(down > claim.tolerance))
+    degenerate = bool(np.all(up == 0.0) and np.all(down == 0.0))
+    return Measurement(
+        neutral,
+        None,
+        len(runs),
+        both_signs,
+        degenerate,
+        f"{_g(100.0 * neutral)} % of {moves} single-link reroutes leave Σa^(1−m) = Σa⁰ unchanged "
+        f"({len(runs)} run(s)); increasing up to {_g(float(up.max()))}, decreasing up to "
+        f"{_g(float(down.max()))}",
+        "p = (m − 1)/m = 0, so J2 = (U/K)·area and δ²J2 ≡ 0 for every g: no direction of "
+        "either curvature. On the D∞ grid Σh = (U/K)dx²ΣF still differs between networks "
+        "through the link factor F (row m1-invariance), which a reroute of Σa⁰ does not see",
+    )
+
+
 def measure_k0(diags: Diagnostics, claim: Claim) -> Measurement:
     runs = [
         d for d in _lem(diags) if _num(d, "K") == 0.0 and np.isfinite(_num(d, "k0_argmin_paper"))
@@ -1146,6 +1179,22 @@ REGISTRY: tuple[Claim, ...] = (
         corrected_statement=None,
         corrected_tolerance=None,
         measure=measure_dual,
+    ),
+    Claim(
+        id="m1-saddle",
+        where="Abstract, §4.3 (after eq. min_condition_D0), §7",
+        statement="At m = 1 the critical surfaces are saddle points of the D = 0 objective "
+        "(between the minima of m < 1 and the maxima of m > 1).",
+        paper_value="saddle",
+        method="m = 1 steady states with D = 0 or negligible diffusion: the dual test's seeded "
+        "single-link reroutes of the steepest-descent network; a saddle needs reroutes that "
+        "raise and reroutes that lower Σa^(1−m)",
+        tolerance=0.0,
+        tolerance_text="a saddle: some reroutes of each sign in every run",
+        corrected_statement="degenerate, not a saddle: Σa⁰ is the node count and J2 the "
+        "constant (U/K)·area, so every reroute and every variation is neutral",
+        corrected_tolerance=0.0,
+        measure=measure_m1_saddle,
     ),
     Claim(
         id="k0-functional",
