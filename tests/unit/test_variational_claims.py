@@ -227,14 +227,38 @@ def test_j2_critical_point():
 
 
 def test_dual_extremum():
-    runs = [
-        lem(m=0.5, dual_frac_increase_nonneutral=0.99),
-        lem(m=1.5, dual_frac_increase_nonneutral=0.02),
-    ]
-    assert verdict_of("dual-extremum", runs).verdict == REPRODUCED
-    runs[1]["dual_frac_increase_nonneutral"] = 0.6  # m > 1 network is not a maximum
+    def run(m, frac, cross, random=0.67, pyramid=0.72):
+        if m > 1:
+            random, pyramid = 1.0 - random, 1.0 - pyramid
+        return lem(
+            m=m,
+            dual_frac_increase_nonneutral=frac,
+            dual_cross_frac_increase_nonneutral=cross,
+            dual_null_random_frac_increase_nonneutral=random,
+            dual_null_pyramid_frac_increase_nonneutral=pyramid,
+        )
+
+    # both m hit their targets and stand apart from the nulls and from each other's networks
+    # (each network scored under the other m: 0.5 and 0.5)
+    runs = [run(0.5, 0.99, cross=0.5), run(1.5, 0.02, cross=0.5)]
+    row = verdict_of("dual-extremum", runs)
+    assert row.verdict == REPRODUCED
+    assert "random forest 0.67" in row.measurement.note
+    # m > 1 networks are no maximum, and unlike every control: contradicted
+    runs = [run(0.5, 0.99, cross=0.5), run(1.5, 0.6, cross=0.5)]
     row = verdict_of("dual-extremum", runs)
     assert row.verdict == CONTRADICTED and row.measurement.value == pytest.approx(0.6)
+    # like this repository's runs: 0.91 (m = 0.5) against 1, but the m = 1.5 networks score
+    # 0.84 under m = 0.5 and 0.074 vs 0.092 under m = 1.5: m = 1.5 is not separated from the
+    # other m's networks, m = 0.5 is and misses its target -> contradicted
+    runs = [run(0.5, 0.91, cross=0.092), run(1.5, 0.074, cross=0.84)]
+    assert verdict_of("dual-extremum", runs).verdict == CONTRADICTED
+    # targets hit, but a control does as well as the steady networks: inconclusive
+    runs = [run(0.5, 0.99, cross=0.02), run(1.5, 0.02, cross=0.97)]
+    assert verdict_of("dual-extremum", runs).verdict == INCONCLUSIVE
+    # no controls recorded: nothing to separate from
+    bare = [lem(m=0.5, dual_frac_increase_nonneutral=0.99)]
+    assert verdict_of("dual-extremum", bare).verdict == INCONCLUSIVE
 
 
 def test_k0_functional():

@@ -38,6 +38,22 @@ def test_eroding_surface_blocks(eroding):
     assert d["residual_d0"] != d["residual_d0_grid"]
 
 
+def test_dual_controls_recompute(eroding):
+    # the dual test's controls, each recomputed independently: the same network under
+    # m' = 2 - m, and the seeded null networks of the grid under m
+    from landvar.ocn.initial import pyramid_network, random_network
+
+    h, d = eroding
+    rec = dual.d8_receivers(h, 1.0)
+    cross = dual.dual_test(rec, h.shape, 1.5, n_trials=300, seed=0)
+    assert d["dual_cross_frac_increase_nonneutral"] == cross["frac_increase_nonneutral"]
+    for name, build in (("random", random_network), ("pyramid", pyramid_network)):
+        net = build(41, 41, np.random.default_rng((0, 0x6E756C6C)))
+        res = dual.dual_test(net, h.shape, 0.5, n_trials=300, seed=0)
+        assert d[f"dual_null_{name}_frac_increase_nonneutral"] == res["frac_increase_nonneutral"]
+        assert 0.0 < res["frac_increase_nonneutral"] < 1.0
+
+
 def test_dataset_round_trip_through_io(eroding, tmp_path):
     _, d = eroding
     path = tmp_path / "diag.nc"
@@ -111,6 +127,8 @@ def test_m1_has_no_second_variation_and_mean_F_identity():
     # every reroute is neutral for m = 1 (Σ A^0 counts nodes)
     assert d["dual_frac_increase"] == 0.0 and d["dual_frac_decrease"] == 0.0
     assert np.isnan(d["dual_frac_increase_nonneutral"])
+    # m' = 2 - m = 1 too: no cross score
+    assert np.isnan(d["dual_cross_frac_increase_nonneutral"])
 
 
 def test_validation():

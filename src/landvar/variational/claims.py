@@ -454,6 +454,13 @@ def measure_j2_critical(diags: Diagnostics, claim: Claim) -> Measurement:
 
 
 def measure_dual(diags: Diagnostics, claim: Claim) -> Measurement:
+    """Fraction of energy-increasing reroutes per m, against its target (1 for m < 1, 0 for
+    m > 1) and against controls that are not steady states of that m: a random spanning forest
+    and a noisy-pyramid network of the same grid (scored under m), and the steady networks of
+    the paper's other m scored under this m (their ``dual_cross_*``). The measurement is
+    conclusive at an m only if the steady networks' mean differs from every control's by more
+    than the tolerance; the verdict is contradicted if a conclusive m misses its target,
+    reproduced if every m hits it conclusively, else inconclusive."""
     runs = [
         d
         for d in _lem(diags)
@@ -463,15 +470,39 @@ def measure_dual(diags: Diagnostics, claim: Claim) -> Measurement:
     ]
     if not runs:
         return _none(f"no m ≠ 1 steady states with {_NEGL_SET}")
-    by_m: dict[float, list[float]] = {}
+    by_m: dict[float, list] = {}
     for d in runs:
-        by_m.setdefault(_num(d, "m"), []).append(_num(d, "dual_frac_increase_nonneutral"))
-    parts, worst = [], 0.0
-    for m, fr in sorted(by_m.items()):
-        fr = np.array(fr)
+        by_m.setdefault(_num(d, "m"), []).append(d)
+    parts, controls_text, worst = [], [], 0.0
+    hits, misses_resolved, unresolved = True, False, False
+    for m, group in sorted(by_m.items()):
+        fr = np.array([_num(d, "dual_frac_increase_nonneutral") for d in group])
         target = 1.0 if m < 1 else 0.0
-        worst = max(worst, float(np.max(np.abs(fr - target))))
+        miss = float(np.max(np.abs(fr - target)))
+        worst = max(worst, miss)
+        controls = {
+            "random forest": [_num(d, "dual_null_random_frac_increase_nonneutral") for d in group],
+            "noisy pyramid": [_num(d, "dual_null_pyramid_frac_increase_nonneutral") for d in group],
+            f"m = {_g(2.0 - m)} steady networks": [
+                _num(d, "dual_cross_frac_increase_nonneutral") for d in by_m.get(2.0 - m, [])
+            ],
+        }
+        controls = {k: _finite(v) for k, v in controls.items()}
+        controls = {k: v for k, v in controls.items() if v.size}
+        # the steady networks' mean must stand apart from every control's
+        gap = min((abs(float(v.mean()) - float(fr.mean())) for v in controls.values()), default=0.0)
+        separated = bool(controls) and gap > claim.tolerance
+        hit = miss <= claim.tolerance
+        hits &= hit
+        misses_resolved |= separated and not hit
+        unresolved |= not separated
         parts.append(f"{_m_label(m)}: {_g(fr.mean())} ± {_g(fr.std())} (n = {fr.size})")
+        controls_text.append(
+            f"{_m_label(m)}: "
+            + ", ".join(f"{k} {_g(float(v.mean()))}" for k, v in controls.items())
+            + f" ({'separated' if separated else 'not separated'} from the steady networks)"
+        )
+    conclusive = misses_resolved or (hits and not unresolved)
     ocn = [
         f"{_m_label(_num(d, 'm'))} {d.get('sense')}: {_g(_num(d, 'dual_frac_increase_nonneutral'))}"
         for d in _ocn(diags)
@@ -481,10 +512,13 @@ def measure_dual(diags: Diagnostics, claim: Claim) -> Measurement:
         worst,
         None,
         len(runs),
-        worst <= claim.tolerance,
+        hits,
         None,
         "fraction of reroutes increasing Σa^(1−m): " + "; ".join(parts),
-        ("OCN networks: " + "; ".join(ocn)) if ocn else "",
+        "controls (same test, networks that are not steady states of that m): "
+        + "; ".join(controls_text)
+        + ("; OCN networks: " + "; ".join(ocn) if ocn else ""),
+        conclusive,
     )
 
 
@@ -1173,9 +1207,11 @@ REGISTRY: tuple[Claim, ...] = (
         paper_value="fraction of increasing reroutes ≈ 1 (m < 1), ≈ 0 (m > 1)",
         method=f"{_NEGL}: D8 steepest-descent network of the steady state; 2000 seeded "
         "single-link reroutes (loop-free, no crossing diagonals); fraction of the non-neutral "
-        "ones that increase ΣA^(1−m) (areas recomputed)",
+        "ones that increase ΣA^(1−m) (areas recomputed); the same for controls: a random "
+        "spanning forest, a noisy-pyramid network and the other m's steady networks",
         tolerance=0.05,
-        tolerance_text="|fraction − target| ≤ 0.05 ('≈')",
+        tolerance_text="|fraction − target| ≤ 0.05 ('≈'); conclusive only where the steady "
+        "networks differ from every control by more than 0.05",
         corrected_statement=None,
         corrected_tolerance=None,
         measure=measure_dual,

@@ -135,6 +135,21 @@ VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     "dual_median_rel_change": ((), "1", "median relative change of sum A^(1-m)"),
     "dual_crossings_initial": ((), "1", "crossing diagonal pairs in the tested network"),
     "dual_delta": (("dual_trial",), "cells^(1-m)", "change of sum A^(1-m) by each valid reroute"),
+    "dual_cross_frac_increase_nonneutral": (
+        (),
+        "1",
+        "the same network scored under m' = 2 - m: fraction increasing, non-neutral",
+    ),
+    "dual_null_random_frac_increase_nonneutral": (
+        (),
+        "1",
+        "seeded random spanning forest on the grid: fraction increasing, non-neutral",
+    ),
+    "dual_null_pyramid_frac_increase_nonneutral": (
+        (),
+        "1",
+        "steepest descent on a seeded noisy pyramid: fraction increasing, non-neutral",
+    ),
     # K = 0
     "k0_eps": (("k0_eps",), "1", "step along h_ss + eps g (g scaled to max h_ss)"),
     "k0_J_paper": (("k0_eps",), "m3", "paper's K = 0 functional int h + D/(2U)|grad h|^2"),
@@ -305,6 +320,26 @@ def _dual_block(receivers, shape, m, seed, n_dual, **kw) -> dict:
     }
 
 
+def _dual_controls(receivers, shape, m, seed, n_dual) -> dict:
+    """What the dual test gives on networks that are not this steady state's (the claim's
+    nulls): the same network scored under m' = 2 − m (γ' = −γ, the paper's other case), and a
+    seeded random spanning forest and noisy-pyramid steepest-descent network of the same grid
+    (``landvar.ocn.initial``, edge nodes as outlets) scored under m. NaN where m' = 1 (every
+    reroute neutral)."""
+    from landvar.ocn.initial import pyramid_network, random_network
+
+    ny, nx = shape
+    out = {"dual_cross_frac_increase_nonneutral": math.nan}
+    if 2.0 - m != 1.0:
+        res = dual.dual_test(receivers, shape, 2.0 - m, n_trials=n_dual, seed=seed)
+        out["dual_cross_frac_increase_nonneutral"] = res["frac_increase_nonneutral"]
+    for name, build in (("random", random_network), ("pyramid", pyramid_network)):
+        net = build(ny, nx, np.random.default_rng((seed, 0x6E756C6C)))  # "null" stream
+        res = dual.dual_test(net, shape, m, n_trials=n_dual, seed=seed)
+        out[f"dual_null_{name}_frac_increase_nonneutral"] = res["frac_increase_nonneutral"]
+    return out
+
+
 def diagnose_steady_state(
     elevation: ArrayLike,
     dx: float,
@@ -447,6 +482,7 @@ def diagnose_steady_state(
         receivers = None
     if receivers is not None:
         out.update(_dual_block(receivers, h.shape, m, seed, n_dual))
+        out.update(_dual_controls(receivers, h.shape, m, seed, n_dual))
     return out
 
 
