@@ -6,7 +6,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: test cluster-test figures timing lint format bench clean-venv
+.PHONY: install test cluster-test figures timing lint format bench clean-venv
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -15,6 +15,9 @@ $(STAMP): pyproject.toml | $(BIN)/python
 	$(BIN)/python -m pip install --upgrade pip
 	$(BIN)/python -m pip install -e ".[test,slurm]"
 	touch $(STAMP)
+
+## install: create the virtualenv if needed and install landvar with its test and slurm extras
+install: $(STAMP)
 
 ## test: create the virtualenv if needed, install landvar with its test deps, run the whole suite
 ## on every core (pytest-xdist; --dist loadfile keeps each test file, and so its module-scoped
