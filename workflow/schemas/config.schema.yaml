@@ -411,7 +411,8 @@ properties:
           Supplementary figures of the variational checks built by the default target (read from
           results/diagnostics/): figS1 the identity residuals of every eroding steady state,
           figS2 the second variation of J2 (m != 1 runs with D = 0 or with diffusion supporting
-          at most 5 % of sum h, the claims' selection), figS3 the dual-test reroute distributions (the same runs and the OCNs),
+          at most 5 % of sum h, the claims' selection), figS3 the dual-test reroute
+          distributions (the same runs and the OCNs),
           figS4 the K = 0 functionals (needs lem.no_erosion), figS6 the channelization threshold
           (needs stability.continuum). Leave one out to skip it.
         default:

@@ -20,6 +20,7 @@ Verdicts (:func:`verdict`):
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -36,12 +37,11 @@ INCONCLUSIVE = "inconclusive"
 NOT_MEASURED = "not measured"
 
 #: Largest share of Σh that diffusion may support for a D > 0 steady state to count as one the
-#: D = 0 theory applies to (second variation, dual test, OCN comparison). The share is measured,
-#: not assumed from CI: it is the D = 0 grid identity's relative residual
+#: D = 0 theory applies to (second variation, dual test, OCN comparison). The share is measured
+#: per run, not assumed from CI: it is the D = 0 grid identity's relative residual
 #: (Σcell_area·h − uplift term)/Σh, i.e. the diffusion term of the exact grid identity
 #: (``residual_d0_grid``). 5 %: the claims it selects for are signs and exponents, which a few
-#: percent of diffusion-supported relief cannot flip; a CI threshold could not tell m = 1.5 at
-#: CI = 1e5 (diffusion carries ~40 % of Σh) from m = 0.5 there (~1 %).
+#: percent of diffusion-supported relief cannot flip (docs/claims.md).
 NEGLIGIBLE_DIFFUSION_SHARE = 0.05
 
 #: Fewest decades of a over which an exponent β counts as a power-law fit. The fixed rule's range
@@ -947,15 +947,17 @@ def _by_ci(group: Sequence[Mapping[str, object]], value) -> list[tuple[float, np
     return [(ci, np.array(v)) for ci, v in sorted(out.items())]
 
 
+@functools.lru_cache(maxsize=64)
 def unchannelled_profile(ci: float, m: float, points: int = 2001) -> tuple[float, float]:
     """Fullness mean(H)/max(H) and relief H(0) of the 1-D unchannelled stripe profile
     (``closed_forms.stripe_profile``, H in units of U l²/D): what the profile does with CI
-    without channels. Trapezoid rule on ``points`` nodes of the half-width (error ~1e-7)."""
+    without channels. Trapezoid rule on ``points`` nodes of the half-width ξ ∈ [0, ½] (error
+    O(points⁻²)). Cached: the relief and the shape claims ask for the same (CI, m)."""
     from landvar.variational.closed_forms import stripe_profile
 
     xi = np.linspace(0.0, 0.5, points)
     h = stripe_profile(xi, ci, m)[0]
-    mean = float(np.sum((h[1:] + h[:-1]) * np.diff(xi)) / (2.0 * 0.5))
+    mean = float(np.trapezoid(h, xi)) / 0.5
     return mean / float(h[0]), float(h[0])
 
 
