@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pytest
 
+from landvar import graph
 from landvar.ocn import OCNParams, _kernels, network_defects
 from landvar.ocn.optimise import Engine
 
@@ -355,9 +356,9 @@ def test_repair_crossings_keeps_strict_descent():
         rec[c], rec[d] = node(3, 0, nx), node(3, 3, nx)  # c, d drain to the edge
         z = np.zeros(nx * ny)
         z[[a, b, c, d]] = za, zb, zc, zd
-        assert _kernels.count_crossings(rec, nx, ny) == 1
+        assert graph.count_crossings(rec, ny, nx) == 1
         assert _kernels.repair_crossings(rec, z, ny, nx) == 1
-        assert _kernels.count_crossings(rec, nx, ny) == 0
+        assert graph.count_crossings(rec, ny, nx) == 0
         changed = a if rec[a] != d else b
         assert changed == fixed
         for i, r in enumerate(rec):
@@ -375,4 +376,4 @@ def test_steepest_descent_never_needs_repair_on_noisy_surfaces():
         rec, pits, repaired = _kernels.steepest_descent_d8(z.ravel(), 15, 12)
         if pits == 0:
             assert repaired == 0
-            assert _kernels.count_crossings(rec, 12, 15) == 0
+            assert graph.count_crossings(rec, 15, 12) == 0

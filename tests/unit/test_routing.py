@@ -19,6 +19,7 @@ from landvar.grid import RasterGrid
 from landvar.routing import (
     accumulate,
     contributing_area,
+    fill_depressions,
     route_dinf,
     specific_catchment_area,
     upstream_fraction,
@@ -624,3 +625,25 @@ def test_branch_free_arctangent_is_within_its_derived_error_bound() -> None:
             assert worst_ulps[b] > 0.0  # both branches sampled
             assert worst_rel[b] <= bound[b], (b, float(worst_rel[b] / u), float(bound[b] / u))
             assert worst_ulps[b] <= float(bound[b] / u), (b, worst_ulps[b], float(bound[b] / u))
+
+
+def test_fill_depressions_leaves_no_pit_and_keeps_draining_nodes():
+    rows, cols = np.mgrid[0:12, 0:15]
+    # a pyramid (every node has a lower neighbour towards the nearest edge) with one pit
+    z = np.minimum(np.minimum(rows, 11 - rows), np.minimum(cols, 14 - cols)).astype(float)
+    z[5, 6] = -1.0
+    filled = fill_depressions(z)
+    interior = np.zeros(z.shape, dtype=bool)
+    interior[1:-1, 1:-1] = True
+    lowest = np.full(z.shape, np.inf)
+    for dr in (-1, 0, 1):
+        for dc in (-1, 0, 1):
+            if dr or dc:
+                shifted = np.roll(np.roll(filled, dr, axis=0), dc, axis=1)
+                lowest[interior] = np.minimum(lowest[interior], shifted[interior])
+    assert np.all(lowest[interior] < filled[interior])  # every node has a lower neighbour
+    assert np.all(filled >= z) and filled[5, 6] >= 0.0
+    # a node that already drained before the fill keeps its exact elevation
+    assert np.sum(filled != z) == 1
+    with pytest.raises(ValueError, match="finite"):
+        fill_depressions(np.where(interior, np.nan, 0.0))

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from landvar.variational import _kernels as kern
+from landvar import graph
 from landvar.variational import dual
 
 
@@ -63,7 +63,7 @@ def test_incremental_deltas_equal_full_recomputation(m, include_outlets):
     n_loop = n_cross = 0
     for i in np.nonzero(rec >= 0)[0]:
         for dd in range(8):
-            j = i + kern.DROW[dd] * nx + kern.DCOL[dd]
+            j = i + graph.DIR_DROW[dd] * nx + graph.DIR_DCOL[dd]
             if j == rec[i]:
                 continue
             if crosses(rec, i, j, nx):

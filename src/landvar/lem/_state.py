@@ -16,8 +16,7 @@ from landvar.grid import RasterGrid
 from landvar.lem import _kernels
 from landvar.lem._krylov import fgmres
 from landvar.lem.params import LEMParams
-from landvar.routing import FlowRouting, route_dinf
-from landvar.routing._kernels import accumulate_kernel
+from landvar.routing import FlowRouting, accumulate, route_dinf
 from landvar.routing.dinf import FACET_CARDINAL_OFFSET, FACET_DIAGONAL_OFFSET
 
 #: Relative tolerance and length (one cycle) of GMRES for the area-coupled Newton system.
@@ -88,7 +87,7 @@ class State:
 def _finish(h, routing: FlowRouting, p: LEMParams, ops: Operators) -> State:
     grid = ops.grid
     cell = grid.cell_area.ravel()
-    area = accumulate_kernel(routing.order, routing.receivers, routing.proportions, cell)
+    area = accumulate(routing, cell)
     am = (area / grid.dx) ** p.m
     args = (h, grid.ny, grid.nx, grid.dx, p.D, p.K, p.U, am, routing.facet, ops.off_c, ops.off_d)
     f = _kernels.residual(*args, False)
@@ -224,7 +223,7 @@ def coupled_operator(state: State, p: LEMParams, ops: Operators, mat) -> LinearO
             state.h, grid.ny, grid.nx, net.receivers, net.proportions, net.facet,
             state.area, ops.off_c, ops.off_d, full,
         )  # fmt: skip
-        d_area = accumulate_kernel(net.order, net.receivers, net.proportions, src)
+        d_area = accumulate(net, src)
         return mat @ np.ravel(v) + coef * d_area[inside]
 
     return LinearOperator((ops.n, ops.n), matvec=matvec, dtype=np.float64)

@@ -1,8 +1,7 @@
 """numba kernels for optimal channel networks (OCN). Plain arrays in, plain arrays out.
 
-Lattice conventions (shared with :mod:`landvar.grid`): node ``i = row * nx + col``, "north" is
-``row + 1``. The eight neighbours are numbered by direction ``d`` (0 E, 1 NE, 2 N, 3 NW, 4 W,
-5 SW, 6 S, 7 SE, as in :mod:`landvar.routing`); odd ``d`` are diagonals. Every perimeter node
+Lattice conventions, direction numbering, move status codes and the network helpers (order,
+accumulation, crossings, path lengths) are those of :mod:`landvar.graph`. Every perimeter node
 is an outlet (``receivers[i] == -1``) and is never moved; every interior node has exactly one
 receiver among its eight neighbours.
 
@@ -46,19 +45,19 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-# direction d -> (drow, dcol); same numbering as landvar.routing._kernels
-DIR_DROW = np.array([0, 1, 1, 1, 0, -1, -1, -1], dtype=np.int64)
-DIR_DCOL = np.array([1, 1, 0, -1, -1, -1, 0, 1], dtype=np.int64)
+from landvar.graph import (  # noqa: F401  (status codes re-exported for the optimiser's callers)
+    CROSSING,
+    DIR_DCOL,
+    DIR_DROW,
+    INVALID,
+    LOOP,
+    NO_CANDIDATE,
+    SQRT2,
+    VALID,
+    crosses,
+)
 
-SQRT2 = np.sqrt(2.0)
 EPS = np.finfo(np.float64).eps
-
-# move status codes (also reported by the test hooks)
-VALID = 0
-CROSSING = 1
-LOOP = 2
-NO_CANDIDATE = 3
-INVALID = 4  # evaluate_move only: j is not a neighbour, i is an outlet, or j is i's receiver
 
 # acceptance modes of run_chunk
 MODE_GREEDY = 0
@@ -164,57 +163,7 @@ def random_below(s, bound, n):
     return out
 
 
-# --------------------------------------------------------------------------- network helpers
-
-
-@njit(cache=True)
-def accumulate_nodes(receivers):
-    """Area of every node in node counts (own node included), O(N) by Kahn's algorithm.
-
-    Returns ``(area, n_ordered)``; ``n_ordered < N`` means the receiver graph has a cycle (the
-    nodes on and above it are then left with partial areas).
-    """
-    n = receivers.size
-    indeg = np.zeros(n, dtype=np.int64)
-    for i in range(n):
-        r = receivers[i]
-        if r >= 0:
-            indeg[r] += 1
-    area = np.ones(n, dtype=np.int64)
-    stack = np.empty(n, dtype=np.int64)
-    top = 0
-    for i in range(n):
-        if indeg[i] == 0:
-            stack[top] = i
-            top += 1
-    done = 0
-    while top > 0:
-        top -= 1
-        i = stack[top]
-        done += 1
-        r = receivers[i]
-        if r >= 0:
-            area[r] += area[i]
-            indeg[r] -= 1
-            if indeg[r] == 0:
-                stack[top] = r
-                top += 1
-    return area, done
-
-
-@njit(cache=True)
-def link_weights(receivers, nx):
-    """Length of each node's outgoing link in lattice units: 1, sqrt(2), or 0 at outlets."""
-    n = receivers.size
-    w = np.zeros(n)
-    for i in range(n):
-        r = receivers[i]
-        if r >= 0:
-            if (r - i) % nx == 0 or r // nx == i // nx:
-                w[i] = 1.0
-            else:
-                w[i] = SQRT2
-    return w
+# --------------------------------------------------------------------------- energy
 
 
 @njit(cache=True)
@@ -224,60 +173,6 @@ def total_energy(area, weight, powtab):
     for i in range(area.size):
         e += weight[i] * powtab[area[i]]
     return e
-
-
-@njit(cache=True)
-def count_crossings(receivers, nx, ny):
-    """Number of 2 x 2 blocks whose two diagonals are both links."""
-    bad = 0
-    for row in range(ny - 1):
-        for col in range(nx - 1):
-            a = row * nx + col  # SW corner
-            b = a + 1  # SE
-            c = a + nx  # NW
-            d = c + 1  # NE
-            diag1 = receivers[a] == d or receivers[d] == a
-            diag2 = receivers[b] == c or receivers[c] == b
-            if diag1 and diag2:
-                bad += 1
-    return bad
-
-
-@njit(cache=True)
-def path_lengths(receivers):
-    """Number of links from every node down to its outlet (0 at outlets); -1 if on/above a cycle.
-
-    Memoised walk, O(N) overall.
-    """
-    n = receivers.size
-    length = np.full(n, -2, dtype=np.int64)  # -2 unknown
-    stack = np.empty(n, dtype=np.int64)
-    for start in range(n):
-        if length[start] != -2:
-            continue
-        top = 0
-        k = start
-        # walk down until a node of known length, an outlet, or a repeat (cycle)
-        while k >= 0 and length[k] == -2:
-            length[k] = -3  # on the current walk
-            stack[top] = k
-            top += 1
-            k = receivers[k]
-        if k < 0:
-            base = -1  # the node above an outlet marker: outlet itself gets 0 below
-        elif length[k] == -3 or length[k] == -1:
-            base = -2  # cycle
-        else:
-            base = length[k]
-        while top > 0:
-            top -= 1
-            node = stack[top]
-            if base == -2:
-                length[node] = -1
-            else:
-                base += 1
-                length[node] = base
-    return length
 
 
 # --------------------------------------------------------------------------- one move
@@ -293,12 +188,14 @@ def _evaluate(i, j, drow, dcol, receivers, area, weight, powtab, nx, weighted, s
     every mark written is below ``stamp + n_marked``. ``stamp`` must be >= 1 and above every
     earlier mark: callers pass ``counter + 1`` and then advance ``counter`` by
     ``n_marked + 1``.
+
+    A second, independent implementation of :func:`landvar.graph.reroute_deltas` (which marks
+    the old path and walks the new one, on real areas): this one walks both in lockstep on
+    integer areas and the power table, the optimiser's hot loop. Kept on purpose; the unit
+    tests check the two against each other.
     """
-    if drow != 0 and dcol != 0:
-        p = i + dcol  # same row, the column of j
-        q = i + drow * nx  # same column, the row of j
-        if receivers[p] == q or receivers[q] == p:
-            return CROSSING, 0.0, 0.0, 0, 0, 0
+    if crosses(receivers, i, drow, dcol, nx):
+        return CROSSING, 0.0, 0.0, 0, 0, 0
     oldpath = paths[0]
     newpath = paths[1]
     mark = paths[2]
@@ -746,11 +643,8 @@ def random_forest(ny, nx, rng):
             j = i + drow * nx + dcol
             if state[j] != 2:
                 continue
-            if drow != 0 and dcol != 0:
-                p = i + dcol
-                q = i + drow * nx
-                if rec[p] == q or rec[q] == p:
-                    continue
+            if crosses(rec, i, drow, dcol, nx):
+                continue
             cand[count] = j
             count += 1
         rec[i] = cand[_below(rng, count)]

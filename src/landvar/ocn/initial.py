@@ -14,7 +14,7 @@ from landvar.ocn import _kernels
 
 # The pit fill is the one landvar.routing uses for D-infinity; it guarantees every interior node
 # a strictly lower 8-neighbour on a path to the edge, which is exactly what D8 descent needs.
-from landvar.routing._kernels import priority_flood_epsilon
+from landvar.routing import fill_depressions
 
 #: Standard deviation of the pyramid's noise in ring steps. The authors' code uses a pyramid of
 #: height 0.1 over 50 rings (step 0.002) with noise of standard deviation 0.001: half a step.
@@ -34,7 +34,7 @@ def pyramid_surface(ny: int, nx: int, rng: np.random.Generator) -> NDArray[np.fl
 def pyramid_network(ny: int, nx: int, rng: np.random.Generator) -> NDArray[np.int64]:
     """D8 steepest descent on the pit-filled :func:`pyramid_surface`."""
     z = pyramid_surface(ny, nx, rng)
-    filled, _ = priority_flood_epsilon(z.ravel(), ny, nx)
+    filled = fill_depressions(z).ravel()
     receivers, pits, _ = _kernels.steepest_descent_d8(filled, ny, nx)
     if pits:  # cannot happen: the fill leaves every interior node a strictly lower neighbour
         raise RuntimeError(f"{pits} pits left after Priority-Flood; please report this")

@@ -16,7 +16,7 @@ import numpy as np
 import xarray as xr
 from numpy.typing import NDArray
 
-from landvar import io
+from landvar import graph, io
 from landvar.ocn import _kernels, stats
 from landvar.ocn.initial import initial_network, xoshiro_state
 from landvar.ocn.params import OCNParams
@@ -247,7 +247,7 @@ class Engine:
         self.receivers = rec
         self.area = stats.areas(rec)
         if params.link_length:
-            self.weight = _kernels.link_weights(rec, nx)
+            self.weight = graph.link_weights(rec, nx)
         else:
             self.weight = np.ones(n)
         with np.errstate(divide="ignore"):

@@ -9,13 +9,13 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from landvar import graph
 from landvar.exceedance import (  # noqa: F401  (re-exported)
     FIT_POINTS,
     ExceedanceFit,
     default_fit_range,
     fit_exceedance_exponent,
 )
-from landvar.ocn import _kernels
 
 # --------------------------------------------------------------------------- network geometry
 
@@ -37,7 +37,7 @@ def distance_to_boundary(nx: int, ny: int) -> NDArray[np.int64]:
 
 def path_lengths(receivers: ArrayLike) -> NDArray[np.int64]:
     """Links from each node down to its outlet (0 at outlets, -1 on or above a cycle)."""
-    return _kernels.path_lengths(np.ascontiguousarray(receivers, dtype=np.int64))
+    return graph.path_lengths(np.ascontiguousarray(receivers, dtype=np.int64))
 
 
 def path_length_ratio(receivers: ArrayLike, nx: int, ny: int) -> float:
@@ -54,7 +54,7 @@ def path_length_ratio(receivers: ArrayLike, nx: int, ny: int) -> float:
 
 def areas(receivers: ArrayLike) -> NDArray[np.int64]:
     """Drainage area of every node in node counts (own node included)."""
-    area, done = _kernels.accumulate_nodes(np.ascontiguousarray(receivers, dtype=np.int64))
+    area, done = graph.accumulate_nodes(np.ascontiguousarray(receivers, dtype=np.int64))
     if done != area.size:
         raise ValueError("receivers contain a cycle")
     return area
@@ -82,6 +82,6 @@ def network_defects(receivers: ArrayLike, nx: int, ny: int) -> dict[str, int]:
         "outlet_with_receiver": int(np.sum(has & ~inner)),
         "interior_without_receiver": int(np.sum(~has & inner)),
         "not_neighbour": int(np.sum(bad_range)),
-        "not_draining": int(np.sum(_kernels.path_lengths(safe) < 0)),
-        "crossings": int(_kernels.count_crossings(safe, nx, ny)),
+        "not_draining": int(np.sum(graph.path_lengths(safe) < 0)),
+        "crossings": int(graph.count_crossings(safe, ny, nx)),
     }

@@ -43,11 +43,10 @@ from numba import njit, prange, types, uint64
 from numba.core import cgutils
 from numba.extending import intrinsic
 
+from landvar.graph import DIR_DCOL, DIR_DROW  # direction d -> (drow, dcol)
+
 QUARTER_PI = np.pi / 4.0
 
-# direction d -> (drow, dcol)
-DIR_DROW = np.array([0, 1, 1, 1, 0, -1, -1, -1], dtype=np.int64)
-DIR_DCOL = np.array([1, 1, 0, -1, -1, -1, 0, 1], dtype=np.int64)
 # facet k -> direction of its cardinal and diagonal neighbour
 FACET_CARDINAL = np.array([0, 2, 2, 4, 4, 6, 6, 0], dtype=np.int64)
 FACET_DIAGONAL = np.array([1, 1, 3, 3, 5, 5, 7, 7], dtype=np.int64)
@@ -203,15 +202,15 @@ def _offsets(nx):
         off[d] = DIR_DROW[d] * nx + DIR_DCOL[d]
     off[8] = 0
     off_c = np.empty(8, dtype=np.int64)  # facet k -> offset of its cardinal neighbour
-    off_g = np.empty(8, dtype=np.int64)  # facet k -> offset of its diagonal neighbour
+    off_d = np.empty(8, dtype=np.int64)  # facet k -> offset of its diagonal neighbour
     for k in range(8):
         off_c[k] = off[(k + 1) & 6]
-        off_g[k] = off[k | 1]
-    return off, off_c, off_g
+        off_d[k] = off[k | 1]
+    return off, off_c, off_d
 
 
 @njit(cache=True, error_model="numpy")
-def _tie_weights(z, i, best, off, off_c, off_g, weight):
+def _tie_weights(z, i, best, off, off_c, off_d, weight):
     """Flow fractions ``weight[d]`` of node ``i`` split equally between all its candidates of
     squared slope ``best`` (scalar code, for the rare tied nodes). Returns the count."""
     e0 = z[i]
@@ -221,14 +220,14 @@ def _tie_weights(z, i, best, off, off_c, off_g, weight):
         count += _edge_sq(e0 - z[i + off[d]], 1.0 if (d & 1) == 0 else 0.5) == best
     for k in range(8):
         e1 = z[i + off_c[k]]
-        count += _inside_sq(e0 - e1, e1 - z[i + off_g[k]]) == best
+        count += _inside_sq(e0 - e1, e1 - z[i + off_d[k]]) == best
     share = 1.0 / count
     for d in range(8):
         if _edge_sq(e0 - z[i + off[d]], 1.0 if (d & 1) == 0 else 0.5) == best:
             weight[d] += share
     for k in range(8):
         e1 = z[i + off_c[k]]
-        e2 = z[i + off_g[k]]
+        e2 = z[i + off_d[k]]
         if _inside_sq(e0 - e1, e1 - e2) == best:
             frac = _atan_ratio(e1 - e2, e0 - e1) / QUARTER_PI
             weight[(k + 1) & 6] += share * (1.0 - frac)
@@ -255,7 +254,7 @@ def _facet_rows(z, ny, nx, dx, split_ties, proportions, slope, angle, facet, mas
     A separate (serial) function: inlined into the parallel loop, this large vectorized body
     made numba's parfor compilation four times slower (~50 s).
     """
-    off, off_c, off_g = _offsets(nx)
+    off, off_c, off_d = _offsets(nx)
     pits_all = 0
     need_all = 0
     bad_all = 0
@@ -369,7 +368,7 @@ def _facet_rows(z, ny, nx, dx, split_ties, proportions, slope, angle, facet, mas
                 if not tied[col]:
                     continue
                 i = base + col + 1
-                _tie_weights(z, i, bq[col], off, off_c, off_g, weight)
+                _tie_weights(z, i, bq[col], off, off_c, off_d, weight)
                 count = 0
                 bits = 0
                 for d in range(8):
@@ -446,7 +445,7 @@ def dinf_ties(z, ny, nx, mask, proportions):
     """All flow fractions of the tied nodes, into an (N, w) array already holding the
     two-receiver result of :func:`dinf_facets` (w = its ``need``). Only symmetric surfaces
     get here."""
-    off, off_c, off_g = _offsets(nx)
+    off, off_c, off_d = _offsets(nx)
     width = proportions.shape[1]
     weight = np.empty(8, dtype=np.float64)
     for row in range(1, ny - 1):
@@ -460,8 +459,8 @@ def dinf_ties(z, ny, nx, mask, proportions):
                 best = max(best, _edge_sq(e0 - z[i + off[d]], 1.0 if (d & 1) == 0 else 0.5))
             for k in range(8):
                 e1 = z[i + off_c[k]]
-                best = max(best, _inside_sq(e0 - e1, e1 - z[i + off_g[k]]))
-            _tie_weights(z, i, best, off, off_c, off_g, weight)
+                best = max(best, _inside_sq(e0 - e1, e1 - z[i + off_d[k]]))
+            _tie_weights(z, i, best, off, off_c, off_d, weight)
             c = 0
             for d in range(8):
                 if weight[d] > 0.0:

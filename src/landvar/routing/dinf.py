@@ -228,6 +228,31 @@ def route_dinf(elevation: ArrayLike, grid: RasterGrid) -> FlowRouting:
     )
 
 
+def fill_depressions(elevation: ArrayLike) -> NDArray[np.float64]:
+    """Fill every depression so that each interior node drains to the perimeter.
+
+    Priority-Flood + epsilon (Barnes et al. 2014) from the perimeter nodes, 8-connected: a
+    depression is raised to its spill level and given the smallest representable gradient
+    (``nextafter`` steps, at least 1e-150 m) towards its spill point, so that every interior
+    node has a strictly lower 8-neighbour on a path to the perimeter. Nodes that already have
+    one keep their elevation exactly. This is the fill :func:`route_dinf` applies to surfaces
+    with pits.
+
+    Parameters
+    ----------
+    elevation : array_like, shape (ny, nx)
+        Finite elevations [m], at least 3 x 3 nodes.
+
+    Returns
+    -------
+    numpy.ndarray, shape (ny, nx)
+        The filled copy.
+    """
+    z = _as_elevation(elevation, check_finite=True)
+    filled, _ = _kernels.priority_flood_epsilon(z.ravel(), z.shape[0], z.shape[1])
+    return filled.reshape(z.shape)
+
+
 def accumulate_graph(
     order: ArrayLike, receivers: ArrayLike, proportions: ArrayLike, source: ArrayLike
 ) -> NDArray[np.float64]:

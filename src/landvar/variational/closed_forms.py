@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import solve_ivp
+from scipy.integrate import quad, solve_ivp
 
 from landvar.variational.lattice import check_real
 
@@ -76,6 +76,71 @@ def disc_d0_elevation(r: ArrayLike, R: float, m: float, U: float, K: float) -> N
     if m == 1.0:
         return (U / K) * 2.0 * np.log(R / r)
     return (U / K) * 2.0**m * (R ** (1.0 - m) - r ** (1.0 - m)) / (1.0 - m)
+
+
+#: Inner and outer radius [m] of the annulus carrying the disc's test variations.
+ANNULUS = (0.3, 0.8)
+
+
+def annulus_bump(r: ArrayLike) -> tuple[NDArray, NDArray]:
+    """Radial profile ``b = sin⁴(π t)``, ``t = (r − r1)/(r2 − r1)`` on :data:`ANNULUS`, and ``b'``.
+
+    Zero with its first three derivatives at both radii, zero outside.
+    """
+    r1, r2 = ANNULUS
+    t = np.clip((np.asarray(r, dtype=float) - r1) / (r2 - r1), 0.0, 1.0)
+    b = np.sin(np.pi * t) ** 4
+    db = 4.0 * np.sin(np.pi * t) ** 3 * np.cos(np.pi * t) * np.pi / (r2 - r1)
+    return b, db
+
+
+def disc_d0_variation_case(
+    n: int, m: float, k: int, U: float, K: float
+) -> tuple[NDArray, NDArray, float]:
+    """The D = 0 disc steady state and a variation of it, sampled on an n x n lattice.
+
+    The lattice spans [−1, 1]² m around the unit disc (:func:`disc_d0_elevation` with R = 1;
+    the centre node, where r = 0, is evaluated at r = dx/10). The variation is
+    ``g = b(r) cos(kθ)`` with ``b`` from :func:`annulus_bump`: k = 0 is along the flow
+    (∇g ∥ ∇h), large k mostly across it. Both fields are 0 on the lattice's edges.
+
+    Returns
+    -------
+    h, g : arrays (n, n) [m]
+    dx : float
+        Node spacing [m].
+    """
+    x = np.linspace(-1.0, 1.0, n)
+    dx = float(x[1] - x[0])
+    X, Y = np.meshgrid(x, x)
+    r = np.hypot(X, Y)
+    h = disc_d0_elevation(np.where(r == 0, dx / 10, r), 1.0, m, U, K)
+    g = annulus_bump(r)[0] * np.cos(k * np.arctan2(Y, X))
+    for f in (h, g):
+        f[0, :] = f[-1, :] = f[:, 0] = f[:, -1] = 0.0
+    return h, g, dx
+
+
+def disc_d0_second_variation(m: float, k: int, U: float, K: float, paper: bool = False) -> float:
+    """Continuum second variation of J2 at the D = 0 disc for ``g = b(r) cos(kθ)``.
+
+    ``∫∫ (U/K)^(1/m) |∇h|^(p−2) [p(p−1) b'² + c p k² b²/r²] cos²(kθ) dA`` with
+    ``p = (m − 1)/m`` and ``c = 1`` (the full second variation: across the flow it is ``p``,
+    not ``p(p−1)``) or ``c = p − 1`` (``paper``: the paper's form, ``p(p−1)|∇g|²``). The angle
+    integrates to 2π for k = 0 and π otherwise; the radius by adaptive quadrature (rtol 1e-12).
+    """
+    p = (m - 1.0) / m
+    pref = (U / K) ** (1.0 / m)
+    cross = p * (p - 1.0) if paper else p
+
+    def integrand(s):
+        b, db = annulus_bump(s)
+        w = disc_d0_slope(s, m, U, K) ** (p - 2.0) * s
+        return pref * (p * (p - 1.0) * db**2 + cross * k**2 * b**2 / s**2) * w
+
+    angular = 2.0 * np.pi if k == 0 else np.pi
+    r1, r2 = ANNULUS
+    return angular * quad(integrand, r1, r2, limit=200, epsabs=0, epsrel=1e-12)[0]
 
 
 def poisson_square_mean(n_terms: int = 2001) -> float:

@@ -20,7 +20,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from landvar.variational import _kernels
+from landvar import graph
 from landvar.variational.lattice import as_field, check_real, spacing
 
 
@@ -39,7 +39,7 @@ def _as_receivers(receivers: ArrayLike, shape: tuple[int, int]) -> NDArray[np.in
     dc = rec[i] % nx - i % nx
     if np.any((np.abs(dr) > 1) | (np.abs(dc) > 1) | ((dr == 0) & (dc == 0))):
         raise ValueError("receivers must be one of the 8 neighbours of each routed node")
-    order = _kernels.topological_order(rec)
+    order = graph.topological_order(rec)
     if order.size != rec.size:
         raise ValueError("receivers contain a cycle")
     return rec
@@ -61,7 +61,7 @@ def d8_receivers(elevation: ArrayLike, dx: float) -> NDArray[np.int64]:
     recv = np.full(core.shape, -1, dtype=np.int64)
     rows, cols = np.meshgrid(np.arange(1, ny - 1), np.arange(1, nx - 1), indexing="ij")
     for d in range(8):
-        dr, dc = int(_kernels.DROW[d]), int(_kernels.DCOL[d])
+        dr, dc = int(graph.DIR_DROW[d]), int(graph.DIR_DCOL[d])
         nb = h[1 + dr : ny - 1 + dr, 1 + dc : nx - 1 + dc]
         slope = (core - nb) / (dx * (np.sqrt(2.0) if dr and dc else 1.0))
         better = slope > best
@@ -79,7 +79,7 @@ def network_areas(receivers: ArrayLike, shape: tuple[int, int], source: ArrayLik
     with 0 on outlets)."""
     rec = _as_receivers(receivers, shape)
     src = _default_source(rec) if source is None else _as_source(source, rec)
-    return _kernels.accumulate_single(_kernels.topological_order(rec), rec, src)
+    return graph.accumulate_single(graph.topological_order(rec), rec, src)
 
 
 def _default_source(rec: NDArray[np.int64]) -> NDArray[np.float64]:
@@ -143,7 +143,7 @@ def dual_test(
         raise ValueError(f"seed must be an integer, got {seed!r}")
     gamma = 1.0 - m
     src = _default_source(rec) if source is None else _as_source(source, rec)
-    area = _kernels.accumulate_single(_kernels.topological_order(rec), rec, src)
+    area = graph.accumulate_single(graph.topological_order(rec), rec, src)
     in_sum = np.ones(rec.size, dtype=bool) if include_outlets else rec >= 0
     routed = np.nonzero(rec >= 0)[0]
     if routed.size == 0:
@@ -152,7 +152,7 @@ def dual_test(
     if exhaustive:
         nodes = np.repeat(routed, 8)
         dirs = np.tile(np.arange(8, dtype=np.int64), routed.size)
-        status, delta = _kernels.reroute_deltas(
+        status, delta = graph.reroute_deltas(
             rec, area, in_sum, gamma, nodes, dirs, ny, nx, nodes.size
         )
     else:
@@ -163,22 +163,22 @@ def dual_test(
             batch = 4 * (n_trials - valid) + 64
             nb = routed[rng.integers(0, routed.size, batch)]
             db = rng.integers(0, 8, batch).astype(np.int64)
-            st, de = _kernels.reroute_deltas(
+            st, de = graph.reroute_deltas(
                 rec, area, in_sum, gamma, nb, db, ny, nx, n_trials - valid
             )
             reached = st >= 0
             parts.append((nb[reached], db[reached], st[reached], de[reached]))
-            valid += int(np.sum(st == _kernels.VALID))
+            valid += int(np.sum(st == graph.VALID))
         nodes, dirs, status, delta = (np.concatenate(x) for x in zip(*parts, strict=True))
-    ok = status == _kernels.VALID
+    ok = status == graph.VALID
     d = delta[ok]
     energy = float(np.sum(_terms(area[in_sum], gamma)))
     n_valid = int(ok.sum())
     return {
         "energy": energy,
         "n_valid": n_valid,
-        "n_loop": int(np.sum(status == _kernels.LOOP)),
-        "n_cross": int(np.sum(status == _kernels.CROSS)),
+        "n_loop": int(np.sum(status == graph.LOOP)),
+        "n_cross": int(np.sum(status == graph.CROSSING)),
         "frac_increase": float(np.sum(d > 0) / n_valid) if n_valid else float("nan"),
         "frac_decrease": float(np.sum(d < 0) / n_valid) if n_valid else float("nan"),
         "frac_zero": float(np.sum(d == 0) / n_valid) if n_valid else float("nan"),
@@ -187,12 +187,12 @@ def dual_test(
         "deltas": d,
         "trial_nodes": nodes[ok],
         "trial_receivers": _neighbour(nodes[ok], dirs[ok], nx),
-        "n_crossings_initial": int(_kernels.count_crossings(rec, ny, nx)),
+        "n_crossings_initial": int(graph.count_crossings(rec, ny, nx)),
     }
 
 
 def _neighbour(nodes: NDArray[np.int64], dirs: NDArray[np.int64], nx: int) -> NDArray[np.int64]:
-    return nodes + _kernels.DROW[dirs] * nx + _kernels.DCOL[dirs]
+    return nodes + graph.DIR_DROW[dirs] * nx + graph.DIR_DCOL[dirs]
 
 
 def _fraction(num: int, den: int) -> float:
