@@ -7,50 +7,20 @@ annulus 0.3 ≤ r ≤ 0.8: k = 0 is along the flow (∇g ∥ ∇h), k = 8 mostly
 
 import numpy as np
 import pytest
-from scipy.integrate import quad
 
 from landvar.variational import closed_forms as cf
 from landvar.variational import second_variation as sv
 
 U, K = 0.01, 1e-3
-R1, R2 = 0.3, 0.8
-
-
-def bump(r):
-    t = np.clip((r - R1) / (R2 - R1), 0.0, 1.0)
-    return np.sin(np.pi * t) ** 4
-
-
-def dbump(r):
-    t = np.clip((r - R1) / (R2 - R1), 0.0, 1.0)
-    return 4 * np.sin(np.pi * t) ** 3 * np.cos(np.pi * t) * np.pi / (R2 - R1)
 
 
 def disc(n, m, k):
-    x = np.linspace(-1.0, 1.0, n)
-    dx = x[1] - x[0]
-    X, Y = np.meshgrid(x, x)
-    r = np.hypot(X, Y)
-    h = cf.disc_d0_elevation(np.where(r == 0, dx / 10, r), 1.0, m, U, K)
-    g = bump(r) * np.cos(k * np.arctan2(Y, X))
-    for f in (h, g):
-        f[0, :] = f[-1, :] = f[:, 0] = f[:, -1] = 0.0
-    return h, g, dx
+    return cf.disc_d0_variation_case(n, m, k, U, K)
 
 
 def continuum(m, k, paper=False):
     """∫∫ over the annulus of the full (or the paper's) second variation, by quadrature."""
-    p = (m - 1) / m
-    pref = (U / K) ** (1 / m)
-
-    def f(s):
-        w = cf.disc_d0_slope(s, m, U, K) ** (p - 2) * s
-        if paper:
-            return pref * p * (p - 1) * (dbump(s) ** 2 + k**2 * bump(s) ** 2 / s**2) * w
-        return pref * (p * (p - 1) * dbump(s) ** 2 + p * k**2 * bump(s) ** 2 / s**2) * w
-
-    angular = 2 * np.pi if k == 0 else np.pi
-    return angular * quad(f, R1, R2, limit=200, epsabs=0, epsrel=1e-12)[0]
+    return cf.disc_d0_second_variation(m, k, U, K, paper=paper)
 
 
 @pytest.mark.parametrize("m", [0.5, 1.5, 2.0])
