@@ -43,23 +43,13 @@ include: "workflow/rules/stability.smk"
 include: "workflow/rules/figures.smk"
 
 
+# the figure rules are local by their own localrule directive (figures.smk)
 localrules:
     all,
     lem_params,
     ocn_params,
     claims_table,
     stability_critical,
-    fig1_surface_3d,
-    fig2_lem_ci_sweep,
-    fig3_ocn_gamma,
-    fig4_coordinates,
-    fig5_area_distribution,
-    fig6_long_profiles,
-    figS1_identity_residuals,
-    figS2_second_variation,
-    figS3_dual_perturbations,
-    figS4_k0_functional,
-    figS6_channelization_threshold,
 
 
 rule all:

@@ -103,3 +103,26 @@ def stripe_case(m: float, cells: int) -> str:
     if isinstance(cells, bool) or int(cells) != cells or cells < 1:
         raise ValueError(f"cells must be a positive integer, got {cells!r}")
     return f"stripe_m{format_real(m)}_n{int(cells)}"
+
+
+#: Every figure the pipeline draws: the ``landvar figure`` key -> the file stem under figures/
+#: (also the name of its Snakemake rule; its caption is workflow/report/<key>.rst). Keys
+#: ``figS*`` are the supplementary figures, which ``figures.supplementary`` selects.
+FIGURES = {
+    "fig1": "fig1_surface_3d",
+    "fig2": "fig2_lem_ci_sweep",
+    "fig3": "fig3_ocn_gamma",
+    "fig4": "fig4_coordinates",
+    "fig5": "fig5_area_distribution",
+    "fig6": "fig6_long_profiles",
+    "figS1": "figS1_identity_residuals",
+    "figS2": "figS2_second_variation",
+    "figS3": "figS3_dual_perturbations",
+    "figS4": "figS4_k0_functional",
+    "figS6": "figS6_channelization_threshold",
+}
+
+
+def is_supplementary(key: str) -> bool:
+    """True for the keys of supplementary figures (``figS1``, ...)."""
+    return key.startswith("figS")

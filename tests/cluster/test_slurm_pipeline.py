@@ -24,6 +24,7 @@ import numpy as np
 import pytest
 
 from landvar import io
+from landvar.naming import FIGURES
 from tests.cluster.slurm import (
     FAST_POLLING,
     MARKS,
@@ -71,7 +72,7 @@ def cluster_config() -> dict:
     sweeps = cfg["lem"]["sweeps"]
     sweeps["fig2"].update(m=[0.5], ci=[1000])
     sweeps["fig6"].update(m=[0.5], ci=[100])
-    cfg["lem"]["no_diffusion"].update(m=[0.5], seeds=[1])
+    cfg["lem"]["d0"].update(m=[0.5], seeds=[1])
     kept = {(0.5, "min"), (-0.5, "max")}
     cfg["ocn"]["runs"] = [r for r in cfg["ocn"]["runs"] if (r["gamma"], r["sense"]) in kept]
     assert len(cfg["ocn"]["runs"]) == 2
@@ -82,11 +83,12 @@ def cluster_config() -> dict:
 
 
 def snakefile_localrules() -> set[str]:
-    """The rules the Snakefile declares ``localrules`` (run by snakemake itself, not SLURM)."""
+    """The rules run by snakemake itself, not SLURM: the Snakefile's ``localrules`` and the
+    figure rules (one per ``landvar.naming.FIGURES`` entry, local by their own directive)."""
     text = (REPO / "Snakefile").read_text()
     block = re.search(r"(?m)^localrules:\n((?:[ \t]+\w+,?[ \t]*\n)+)", text)
     assert block, "the Snakefile has no multi-line 'localrules:' block"
-    return set(re.findall(r"\w+", block.group(1)))
+    return set(re.findall(r"\w+", block.group(1))) | set(FIGURES.values())
 
 
 def slurm_comment(job: PlannedJob) -> str:

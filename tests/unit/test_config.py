@@ -138,3 +138,19 @@ def test_missing_and_misnamed_keys(schema: dict, default_config: dict) -> None:
     config["domains"]["my square"] = config["domains"].pop("square")
     with pytest.raises(ConfigError, match=r"^domains: name 'my square' must match"):
         check_schema(config, schema)
+
+
+def test_the_figure_list_has_one_home(schema):
+    """landvar.naming.FIGURES is the list; the schema, the CLI and the captions follow it."""
+    from landvar.commands.figure import FIGURES as CLI_FIGURES
+    from landvar.naming import FIGURES, is_supplementary
+
+    supplementary = [s for k, s in FIGURES.items() if is_supplementary(k)]
+    entry = schema["properties"]["figures"]["properties"]["supplementary"]
+    assert entry["items"]["enum"] == supplementary
+    assert entry["default"] == supplementary  # the default target builds every one
+    assert CLI_FIGURES == tuple(FIGURES)
+    report = REPO / "workflow" / "report"
+    for key in FIGURES:
+        assert (report / f"{key}.rst").is_file(), key
+    assert len(set(FIGURES.values())) == len(FIGURES)

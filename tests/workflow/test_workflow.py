@@ -18,6 +18,7 @@ import pytest
 import yaml
 
 from landvar import io
+from landvar.naming import FIGURES
 from tests.workflow.helpers import (
     SNAKEMAKE,
     dry_run_jobs,
@@ -31,20 +32,8 @@ pytestmark = pytest.mark.workflow
 
 
 #: every figure rule, named as its output stem; the supplementary ones are not listed in the
-#: tiny config, so its default (all five) applies
-FIGURE_RULES = (
-    "fig1_surface_3d",
-    "fig2_lem_ci_sweep",
-    "fig3_ocn_gamma",
-    "fig4_coordinates",
-    "fig5_area_distribution",
-    "fig6_long_profiles",
-    "figS1_identity_residuals",
-    "figS2_second_variation",
-    "figS3_dual_perturbations",
-    "figS4_k0_functional",
-    "figS6_channelization_threshold",
-)
+#: tiny config, so its default (all of them) applies
+FIGURE_RULES = tuple(FIGURES.values())
 
 
 # --------------------------------------------------------------------------- static checks
@@ -70,7 +59,7 @@ def test_dry_run_lists_the_expected_jobs(tmp_path: Path) -> None:
     counts = planned_jobs(work)
     sweeps = cfg["lem"]["sweeps"]
     n_sweep = len({(s["domain"], m, c) for s in sweeps.values() for m in s["m"] for c in s["ci"]})
-    n_d0 = len(cfg["lem"]["no_diffusion"]["m"]) * len(cfg["lem"]["no_diffusion"]["seeds"])
+    n_d0 = len(cfg["lem"]["d0"]["m"]) * len(cfg["lem"]["d0"]["seeds"])
     n_lem = n_sweep + n_d0 + 1  # + the K = 0 run
     n_ocn = len(cfg["ocn"]["runs"])
     assert counts["lem_params"] == counts["lem_steady_state"] == counts["diagnose_lem"] == n_lem

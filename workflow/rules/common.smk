@@ -13,7 +13,15 @@ from snakemake.utils import validate
 
 from landvar import resources
 from landvar.config import ConfigError, check_finite, check_schema, load_schema
-from landvar.naming import lem_case, lem_d0_case, lem_k0_case, ocn_case, stripe_case
+from landvar.naming import FIGURES as FIGURE_STEMS
+from landvar.naming import (
+    is_supplementary,
+    lem_case,
+    lem_d0_case,
+    lem_k0_case,
+    ocn_case,
+    stripe_case,
+)
 from landvar.sources import command_hashes
 
 # The interpreter running Snakemake has landvar installed; jobs use the same one.
@@ -48,7 +56,7 @@ for _name, _sweep in config["lem"]["sweeps"].items():
         _sweep["domain"] in config["domains"],
         f"lem.sweeps.{_name}.domain = {_sweep['domain']!r}: not a key of domains",
     )
-for _key in ("no_diffusion", "no_erosion"):
+for _key in ("d0", "k0"):
     if _key in config["lem"]:
         _require(
             config["lem"][_key]["domain"] in config["domains"],
@@ -135,7 +143,7 @@ def _lem_cases():
                 if start is not None:
                     # only sequenced cases carry the key, so adding it reruns nothing else
                     case["initial_from"] = start
-    d0 = config["lem"].get("no_diffusion")
+    d0 = config["lem"].get("d0")
     if d0:
         domain = config["domains"][d0["domain"]]
         for m in d0["m"]:
@@ -143,7 +151,7 @@ def _lem_cases():
                 name = lem_d0_case(d0["domain"], m, seed)
                 cases[name] = dict(
                     name=name,
-                    sweeps=["no_diffusion"],
+                    sweeps=["d0"],
                     domain=d0["domain"],
                     m=float(m),
                     ci=None,
@@ -154,12 +162,12 @@ def _lem_cases():
                     **domain,
                     **solver,
                 )
-    k0 = config["lem"].get("no_erosion")
+    k0 = config["lem"].get("k0")
     if k0:
         name = lem_k0_case(k0["domain"])
         cases[name] = dict(
             name=name,
-            sweeps=["no_erosion"],
+            sweeps=["k0"],
             domain=k0["domain"],
             m=1.0,  # irrelevant without erosion; recorded for completeness
             ci=None,
@@ -555,7 +563,7 @@ def _figS4_inputs():
     names = [n for n, c in LEM_CASES.items() if c["K"] == 0.0]
     _require(
         names,
-        "figures.supplementary lists figS4_k0_functional, which needs lem.no_erosion",
+        "figures.supplementary lists figS4_k0_functional, which needs lem.k0",
     )
     return [diagnostics_path(n) for n in names]
 
@@ -570,26 +578,33 @@ def _figS6_inputs():
     return stability_results()
 
 
-PAPER_FIGURES = {
-    "fig1_surface_3d": _fig1_inputs,
-    "fig2_lem_ci_sweep": _fig2_inputs,
-    "fig3_ocn_gamma": _fig3_inputs,
-    "fig4_coordinates": _fig4_inputs,
-    "fig5_area_distribution": _fig5_inputs,
-    "fig6_long_profiles": _fig6_inputs,
+#: figure key (landvar.naming.FIGURES, the one list of figures) -> resolver of its inputs
+_FIGURE_RESOLVERS = {
+    "fig1": _fig1_inputs,
+    "fig2": _fig2_inputs,
+    "fig3": _fig3_inputs,
+    "fig4": _fig4_inputs,
+    "fig5": _fig5_inputs,
+    "fig6": _fig6_inputs,
+    "figS1": _figS1_inputs,
+    "figS2": _figS2_inputs,
+    "figS3": _figS3_inputs,
+    "figS4": _figS4_inputs,
+    "figS6": _figS6_inputs,
 }
-SUPPLEMENTARY_FIGURES = {
-    "figS1_identity_residuals": _figS1_inputs,
-    "figS2_second_variation": _figS2_inputs,
-    "figS3_dual_perturbations": _figS3_inputs,
-    "figS4_k0_functional": _figS4_inputs,
-    "figS6_channelization_threshold": _figS6_inputs,
-}
+if set(_FIGURE_RESOLVERS) != set(FIGURE_STEMS):  # a figure added on one side only
+    raise RuntimeError(
+        "common.smk: figure resolvers and landvar.naming.FIGURES disagree:"
+        f" {sorted(set(_FIGURE_RESOLVERS) ^ set(FIGURE_STEMS))}"
+    )
+#: figure stem -> resolver, for every figure of the package
+FIGURE_RESOLVERS = {FIGURE_STEMS[k]: _FIGURE_RESOLVERS[k] for k in FIGURE_STEMS}
 #: figure stem -> its input files, for every figure the default target builds
-FIGURE_INPUTS = {stem: inputs() for stem, inputs in PAPER_FIGURES.items()}
-FIGURE_INPUTS.update(
-    {stem: SUPPLEMENTARY_FIGURES[stem]() for stem in FIG["supplementary"]}
-)
+FIGURE_INPUTS = {
+    stem: FIGURE_RESOLVERS[stem]()
+    for key, stem in FIGURE_STEMS.items()
+    if not is_supplementary(key) or stem in FIG["supplementary"]
+}
 
 
 def figure_inputs(stem):
@@ -597,7 +612,17 @@ def figure_inputs(stem):
     config leaves out, asked for by name) when Snakemake needs them."""
     if stem in FIGURE_INPUTS:
         return FIGURE_INPUTS[stem]
-    return lambda wildcards: SUPPLEMENTARY_FIGURES[stem]()
+    return lambda wildcards: FIGURE_RESOLVERS[stem]()
+
+
+def figure_args(key):
+    """Options of ``landvar figure <key>`` besides its inputs and --out."""
+    args = FIGURE_OPTIONS
+    if key == "fig6":
+        f = FIG["fig6"]
+        args += " --x-range " + " ".join(str(v) for v in f["x_range"])
+        args += " --fields-ci " + " ".join(str(v) for v in f["fields_ci"])
+    return args
 
 
 # --------------------------------------------------------------------- resources

@@ -16,12 +16,12 @@ from contextlib import contextmanager
 from pathlib import Path
 
 from landvar.commands import _inputs as inputs
+from landvar.naming import FIGURES as FIGURE_STEMS
 
 log = logging.getLogger("landvar.figure")
 
-FIGURES = (
-    "fig1", "fig2", "fig3", "fig4", "fig5", "fig6", "figS1", "figS2", "figS3", "figS4", "figS6",
-)  # fmt: skip
+#: the figure keys (``landvar.naming.FIGURES`` holds the list and the file stems)
+FIGURES = tuple(FIGURE_STEMS)
 
 #: figures drawn from exactly one input
 SINGLE = ("fig1", "fig4")
