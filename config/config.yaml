@@ -44,13 +44,13 @@ lem:
   # D = 0 (the paper's variational limit, CI -> infinity): K a^m |grad h| = U solved exactly.
   # Several seeds give different networks; the claims table checks the D = 0 identity, the
   # m = 1 invariance of the mean elevation and the second variation on these.
-  no_diffusion:
+  d0:
     domain: square
     m: [0.5, 1.0, 1.5]
     K: 0.01 # erodibility [m^(1-m) yr-1]
     seeds: [1, 2, 3]
   # K = 0 (no erosion): D lap h + U = 0, for the K = 0 functional of the claims table.
-  no_erosion:
+  k0:
     domain: square
 
 ocn:
@@ -106,7 +106,7 @@ figures:
     fields_ci: [10, 1000]
   # Supplementary figures of the variational checks (science notes §5-6), from the diagnostics:
   # S1 identity residuals of every run, S2 second variation of J2 (D = 0 and nearly so runs),
-  # S3 dual-test reroutes (same runs and the OCNs), S4 the K = 0 functionals (no_erosion run),
+  # S3 dual-test reroutes (same runs and the OCNs), S4 the K = 0 functionals (k0 run),
   # S6 the channelization threshold (stability.continuum).
   supplementary:
     - figS1_identity_residuals

@@ -104,7 +104,7 @@ CASES = [
     Case("U-minus-inf", ("lem.U", "-inf"), setter("lem", "U", -INF)),
     Case("dx-nan", ("domains.square.dx", "nan"), setter("domains", "square", "dx", NAN)),
     Case("length-inf", ("domains.long.length", "inf"), setter("domains", "long", "length", INF)),
-    Case("K-d0-inf", ("lem.no_diffusion.K", "inf"), setter("lem", "no_diffusion", "K", INF)),
+    Case("K-d0-inf", ("lem.d0.K", "inf"), setter("lem", "d0", "K", INF)),
     Case(
         "perturbation-nan",
         ("lem.solver.perturbation", "nan"),
@@ -168,10 +168,10 @@ CASES = [
     ),
     Case(
         "d0-seed-negative",
-        ("lem.no_diffusion.seeds[0]", "-1"),
-        setter("lem", "no_diffusion", "seeds", [-1]),
+        ("lem.d0.seeds[0]", "-1"),
+        setter("lem", "d0", "seeds", [-1]),
     ),
-    Case("d0-K-zero", ("lem.no_diffusion.K", "0"), setter("lem", "no_diffusion", "K", 0)),
+    Case("d0-K-zero", ("lem.d0.K", "0"), setter("lem", "d0", "K", 0)),
     Case("dpi-10", ("figures.dpi", "10"), setter("figures", "dpi", 10)),
     Case("dpi-huge", ("figures.dpi", "100000"), setter("figures", "dpi", 100000)),
     Case("format-jpg", ("figures.formats[0]", "'jpg'"), setter("figures", "formats", ["jpg"])),
@@ -227,13 +227,13 @@ CASES = [
     ),
     Case(
         "d0-domain-unknown",
-        ("lem.no_diffusion.domain", "'nowhere'"),
-        setter("lem", "no_diffusion", "domain", "nowhere"),
+        ("lem.d0.domain", "'nowhere'"),
+        setter("lem", "d0", "domain", "nowhere"),
     ),
     Case(
         "k0-domain-unknown",
-        ("lem.no_erosion.domain", "'nowhere'"),
-        setter("lem", "no_erosion", "domain", "nowhere"),
+        ("lem.k0.domain", "'nowhere'"),
+        setter("lem", "k0", "domain", "nowhere"),
     ),
     Case(
         "run-lattice-unknown",
@@ -309,7 +309,7 @@ CASES = [
         setter("lem", "sweeps", "fig2", "ci", [10, 1234.56789012345]),
     ),
     Case(
-        "figS4-without-k0", ("figS4_k0_functional", "lem.no_erosion"), deleter("lem", "no_erosion")
+        "figS4-without-k0", ("figS4_k0_functional", "lem.k0"), deleter("lem", "k0")
     ),
     Case(
         "figS6-without-stability",

@@ -42,9 +42,9 @@ def _stage_targets() -> dict[str, list[str]]:
     lem = []
     for sweep in cfg["lem"]["sweeps"].values():
         lem += [lem_case(sweep["domain"], m, ci) for m in sweep["m"] for ci in sweep["ci"]]
-    d0 = cfg["lem"]["no_diffusion"]
+    d0 = cfg["lem"]["d0"]
     lem += [lem_d0_case(d0["domain"], m, s) for m in d0["m"] for s in d0["seeds"]]
-    lem.append(lem_k0_case(cfg["lem"]["no_erosion"]["domain"]))
+    lem.append(lem_k0_case(cfg["lem"]["k0"]["domain"]))
     nets = [
         ocn_case(r["lattice"], r["gamma"], r["sense"], r.get("seed", 1)) for r in cfg["ocn"]["runs"]
     ]

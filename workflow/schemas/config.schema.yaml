@@ -99,11 +99,11 @@ properties:
             type: integer
             minimum: 1
             description: Pseudo-time steps before the run stops unconverged (and says so).
-            default: 3000
+            default: 2000
           max_wall_seconds:
             $ref: "#/$defs/positive_number"
             description: Wall-time limit of one run [s].
-            default: 900
+            default: 3600
           perturbation:
             type: number
             minimum: 0
@@ -152,9 +152,9 @@ properties:
                 from:
                   type: string
                   description: Name of the sweep (in `lem.sweeps`) whose run is the start.
-      no_diffusion:
+      d0:
         type: object
-        description: D = 0 runs (the variational limit), K given directly, one run per m and seed.
+        description: D = 0 runs (no diffusion, the variational limit), K given directly, one per m and seed.
         additionalProperties: false
         required: [domain, m, K, seeds]
         properties:
@@ -176,10 +176,10 @@ properties:
             items: { type: integer, minimum: 0 }
             description: Seeds of the random initial surfaces (each gives its own network).
             default: [1, 2, 3]
-      no_erosion:
+      k0:
         type: object
         description: >-
-          K = 0 run (pure diffusion, the Poisson problem D lap h + U = 0) on one domain, for the
+          K = 0 run (no erosion: the Poisson problem D lap h + U = 0) on one domain, for the
           K = 0 functional of the claims table; D and U as above.
         additionalProperties: false
         required: [domain]
@@ -204,7 +204,7 @@ properties:
         type: string
         enum: [random, pyramid]
         description: Initial network, a seeded random spanning forest or D8 descent on a noisy pyramid.
-        default: random
+        default: pyramid
       link_length:
         type: boolean
         description: Weight each node by its link length (1 or sqrt 2); the paper does not.
@@ -290,7 +290,7 @@ properties:
             description: >-
               Chebyshev collocation intervals across the half-width (CI_cr is also computed with
               half as many, the refinement check).
-            default: 64
+            default: 96
           domain:
             type: string
             description: Domain whose `length` is the stripe width l (for the wavelength in m).
@@ -413,7 +413,7 @@ properties:
           figS2 the second variation of J2 (m != 1 runs with D = 0 or with diffusion supporting
           at most 5 % of sum h, the claims' selection), figS3 the dual-test reroute
           distributions (the same runs and the OCNs),
-          figS4 the K = 0 functionals (needs lem.no_erosion), figS6 the channelization threshold
+          figS4 the K = 0 functionals (needs lem.k0), figS6 the channelization threshold
           (needs stability.continuum). Leave one out to skip it.
         default:
           - figS1_identity_residuals

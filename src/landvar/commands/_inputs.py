@@ -289,3 +289,14 @@ def flag(ds, path: str, name: str) -> bool:
     if number not in (0.0, 1.0):
         raise ValueError(f"{path}: {name} is {show(value)}, expected 0 or 1")
     return number == 1.0
+
+
+def default_of(func: Callable, name: str):
+    """The default of parameter ``name`` of ``func``: options derive their defaults from the
+    package function they feed, so that each default is written once."""
+    import inspect
+
+    default = inspect.signature(func).parameters[name].default
+    if default is inspect.Parameter.empty:
+        raise TypeError(f"{func.__qualname__}() has no default for {name!r}")
+    return default

@@ -23,7 +23,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=None,
         help="x range [m] of the mean elevation profile (default: all interior columns)",
     )
-    parser.add_argument("--n-dual", type=int, default=2000, help="reroutes of the dual test")
+    from landvar.variational.diagnose import N_DUAL
+
+    parser.add_argument(
+        "--n-dual", type=int, default=N_DUAL, help=f"reroutes of the dual test ({N_DUAL})"
+    )
 
 
 def run(args: argparse.Namespace) -> int:

@@ -39,6 +39,11 @@ METADATA = {
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
+    from landvar.stability.discrete import stripe_threshold
+
+    def default(name: str):
+        return inputs.default_of(stripe_threshold, name)
+
     parser.add_argument("--out", required=True, help="netCDF file to write")
     parser.add_argument("--m", type=float, required=True, help="area exponent m")
     parser.add_argument(
@@ -69,7 +74,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="one-wavelength stripes scanned for the fastest period, in widths l",
     )
     parser.add_argument(
-        "--rtol", type=float, default=1e-3, help="relative tolerance of CI_cr (Brent)"
+        "--rtol", type=float, default=default("rtol"), help="relative tolerance of CI_cr (Brent)"
     )
     parser.add_argument(
         "--ci-curve",
@@ -88,9 +93,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--t-end-curve", type=float, default=0.5, help="length of each tabulated run [l²/D]"
     )
-    parser.add_argument("--seed", type=int, default=0, help="seed of the random perturbation")
     parser.add_argument(
-        "--margin", type=float, default=0.02, help="relative offset of the confirming runs"
+        "--seed", type=int, default=default("seed"), help="seed of the random perturbation"
+    )
+    parser.add_argument(
+        "--margin",
+        type=float,
+        default=default("margin"),
+        help="relative offset of the confirming runs",
     )
     parser.add_argument("--D", type=float, default=0.005, help="diffusivity [m²/yr]")
     parser.add_argument("--U", type=float, default=0.01, help="uplift rate [m/yr]")

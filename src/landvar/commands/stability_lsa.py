@@ -53,8 +53,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         required=True,
         help="CI values at which the fastest growth rate is tabulated (the figure's curves)",
     )
+    from landvar.stability.continuum import DEFAULT_POINTS, critical_ci
+
     parser.add_argument(
-        "--points", type=int, default=64, help="Chebyshev collocation intervals across [0, l/2]"
+        "--points",
+        type=int,
+        default=DEFAULT_POINTS,
+        help=f"Chebyshev collocation intervals across [0, l/2] ({DEFAULT_POINTS})",
     )
     parser.add_argument(
         "--length", type=float, default=100.0, help="stripe width l [m], for the wavelength"
@@ -63,7 +68,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--bracket",
         type=float,
         nargs=2,
-        default=(1.0, 1e5),
+        default=inputs.default_of(critical_ci, "bracket"),
         help="CI interval searched for CI_cr (the rate must change sign over it)",
     )
     parser.add_argument(

@@ -37,6 +37,9 @@ from landvar.variational.lattice import (
 )
 from landvar.variational.morphology import mean_profile, profile_fullness, symmetry_defect
 
+#: reroutes sampled by the dual test of one steady state or network
+N_DUAL = 2000
+
 #: name -> (dims, units, long_name) of every entry the diagnose functions can return.
 VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
     # parameters
@@ -350,7 +353,7 @@ def diagnose_steady_state(
     *,
     length: float | None = None,
     seed: int = 0,
-    n_dual: int = 2000,
+    n_dual: int = N_DUAL,
     n_along: int = 4,
     n_random: int = 8,
     n_cross: int = 4,
@@ -493,7 +496,7 @@ def diagnose_network(
     *,
     sense: str = "min",
     seed: int = 0,
-    n_dual: int = 2000,
+    n_dual: int = N_DUAL,
 ) -> dict[str, object]:
     """Diagnostics of one OCN: area distribution, exponent and the dual test.
 

@@ -29,12 +29,12 @@ lem:
       domain: long
       m: [0.5]
       ci: [10, 100]
-  no_diffusion:
+  d0:
     domain: square
     m: [0.5, 1.0, 1.5]
     K: 0.01
     seeds: [1, 2]
-  no_erosion:
+  k0:
     domain: square
 ocn:
   patience: 200
