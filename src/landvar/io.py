@@ -2,8 +2,8 @@
 
 Every file landvar writes is an :class:`xarray.Dataset` with
 
-- CF-style ``units`` and ``long_name`` on every variable and coordinate (from :data:`VARIABLES`,
-  or set by the caller for variables the registry does not know);
+- CF-style ``units`` and ``long_name`` on every variable and coordinate (from the table of its
+  kind in :data:`landvar.fields.FIELDS`, or set by the caller for variables it does not list);
 - global attributes ``Conventions``, ``landvar_kind`` (what the file holds, e.g. ``"lem"``),
   ``landvar_schema_version``, ``landvar_version``, ``landvar_git_commit``;
 - the parameters that made it as ``param_<name>`` attributes and their hash ``params_sha256``
@@ -36,6 +36,7 @@ import xarray as xr
 
 import landvar
 from landvar import failpoints
+from landvar.fields import COMMON, FIELDS
 
 #: Bump when the layout of landvar files changes incompatibly; readers refuse other versions.
 SCHEMA_VERSION = 1
@@ -46,38 +47,6 @@ PARAM_PREFIX = "param_"
 
 class LandvarFileError(ValueError):
     """A file is missing, unreadable, truncated, or not a landvar output of the expected kind."""
-
-
-@dataclass(frozen=True)
-class VariableSpec:
-    """Metadata of one netCDF variable: dimensions, CF units and long name."""
-
-    dims: tuple[str, ...]
-    units: str
-    long_name: str
-
-
-#: Registry of the variables landvar writes. Modules add their own with :func:`register`.
-VARIABLES: dict[str, VariableSpec] = {
-    "x": VariableSpec(("x",), "m", "x coordinate of node (column)"),
-    "y": VariableSpec(("y",), "m", "y coordinate of node (row)"),
-    "elevation": VariableSpec(("y", "x"), "m", "surface elevation h"),
-    "contributing_area": VariableSpec(("y", "x"), "m2", "D-infinity contributing area A"),
-    "specific_catchment_area": VariableSpec(
-        ("y", "x"), "m", "D-infinity specific catchment area a = A/dx"
-    ),
-    "facet_slope": VariableSpec(("y", "x"), "1", "slope of the steepest D-infinity facet"),
-    "facet_angle": VariableSpec(("y", "x"), "rad", "D-infinity facet angle r in [0, pi/4]"),
-}
-
-
-def register(name: str, dims: tuple[str, ...], units: str, long_name: str) -> None:
-    """Add (or confirm) a variable in :data:`VARIABLES`; a conflicting definition is an error."""
-    spec = VariableSpec(tuple(dims), units, long_name)
-    old = VARIABLES.get(name)
-    if old is not None and old != spec:
-        raise ValueError(f"variable {name!r} is already registered as {old}, not {spec}")
-    VARIABLES[name] = spec
 
 
 # --------------------------------------------------------------------------- provenance
@@ -167,25 +136,27 @@ def annotate(ds: xr.Dataset, kind: str) -> xr.Dataset:
     Raises
     ------
     ValueError
-        If a variable is neither in :data:`VARIABLES` nor carries its own ``units`` and
-        ``long_name``, or its dimensions disagree with the registry.
+        If a variable is neither in the kind's table (:data:`landvar.fields.FIELDS`; kinds it
+        does not list use ``fields.COMMON``) nor carries its own ``units`` and ``long_name``,
+        or its dimensions disagree with the table.
     """
     out = ds.copy()
+    table = FIELDS.get(kind, COMMON)
     for name in list(out.variables):
         var = out[name].variable
-        spec = VARIABLES.get(str(name))
+        spec = table.get(str(name))
         if spec is not None:
             if tuple(var.dims) != spec.dims:
                 raise ValueError(
-                    f"variable {name!r} has dims {var.dims}, registry says {spec.dims}"
+                    f"{kind} variable {name!r} has dims {var.dims}, landvar.fields says {spec.dims}"
                 )
             var.attrs.setdefault("units", spec.units)
             var.attrs.setdefault("long_name", spec.long_name)
         missing = [k for k in ("units", "long_name") if k not in var.attrs]
         if missing:
             raise ValueError(
-                f"variable {name!r} has no {' or '.join(missing)}: register it with "
-                "landvar.io.register() or set the attributes"
+                f"{kind} variable {name!r} has no {' or '.join(missing)}: add it to"
+                " landvar.fields or set the attributes"
             )
     out.attrs.update(
         {
@@ -360,8 +331,10 @@ def _params(*names: str) -> tuple[str, ...]:
     return tuple(PARAM_PREFIX + n for n in names) + ("params_sha256",)
 
 
-_YX = ("y", "x")
-_SCALAR: tuple[str, ...] = ()
+def _required(kind: str, *names: str) -> dict[str, tuple[str, ...]]:
+    """The named variables of ``kind`` with their dims from :data:`landvar.fields.FIELDS`."""
+    return {name: FIELDS[kind][name].dims for name in names}
+
 
 #: The required content of every kind landvar writes, declared once: reading a file as one of
 #: these kinds checks it (:func:`read_dataset`). Optional content (``config_sha256``, ``ci``,
@@ -369,162 +342,171 @@ _SCALAR: tuple[str, ...] = ()
 LAYOUTS: dict[str, FileLayout] = {
     # landvar lem-params: attributes only
     "lem-params": FileLayout(
-        "landvar lem-params", {}, _params("nx", "ny", "dx", "m", "K", "D", "U", "seed")
+        "landvar lem-params",
+        {},
+        _params("nx", "ny", "dx", "m", "K", "D", "U", "seed"),
     ),
     # landvar lem: LEMResult.to_dataset (landvar.lem.result)
     "lem": FileLayout(
         "landvar lem",
-        {
-            "x": ("x",),
-            "y": ("y",),
-            "step": ("step",),
-            "elevation": _YX,
-            "contributing_area": _YX,
-            "specific_catchment_area": _YX,
-            "facet_slope": _YX,
-            "facet_angle": _YX,
-            "steady_state_residual": _YX,
-            "residual_history": ("step",),
-            "dt_history": ("step",),
-            "max_residual": _SCALAR,
-            "converged": _SCALAR,
-            "steps": _SCALAR,
-            "pseudo_time": _SCALAR,
-            "mean_elevation": _SCALAR,
-        },
+        _required(
+            "lem",
+            "x",
+            "y",
+            "step",
+            "elevation",
+            "contributing_area",
+            "specific_catchment_area",
+            "facet_slope",
+            "facet_angle",
+            "steady_state_residual",
+            "residual_history",
+            "dt_history",
+            "max_residual",
+            "converged",
+            "steps",
+            "pseudo_time",
+            "mean_elevation",
+        ),
         ("stop_reason", "solver_method", "channelization_index")
         + _params("nx", "ny", "dx", "m", "K", "D", "U", "seed"),
     ),
     # landvar ocn-params: attributes only
     "ocn-params": FileLayout(
-        "landvar ocn-params", {}, _params("nx", "ny", "gamma", "sense", "seed")
+        "landvar ocn-params",
+        {},
+        _params("nx", "ny", "gamma", "sense", "seed"),
     ),
     # landvar ocn: OCNResult.to_dataset (landvar.ocn.optimise)
     "ocn": FileLayout(
         "landvar ocn",
-        {
-            "x": ("x",),
-            "y": ("y",),
-            "ocn_receiver": _YX,
-            "ocn_area": _YX,
-            "ocn_specific_catchment_area": _YX,
-            "ocn_path_length": _YX,
-            "ocn_energy": _SCALAR,
-            "ocn_initial_energy": _SCALAR,
-            "ocn_proposals": _SCALAR,
-            "ocn_accepted": _SCALAR,
-            "ocn_evaluated": _SCALAR,
-            "ocn_rejected_crossing": _SCALAR,
-            "ocn_rejected_loop": _SCALAR,
-            "ocn_improved": _SCALAR,
-            "ocn_trace_proposals": ("ocn_trace",),
-            "ocn_trace_energy": ("ocn_trace",),
-            "ocn_trace_accepted": ("ocn_trace",),
-        },
+        _required(
+            "ocn",
+            "x",
+            "y",
+            "ocn_receiver",
+            "ocn_area",
+            "ocn_specific_catchment_area",
+            "ocn_path_length",
+            "ocn_energy",
+            "ocn_initial_energy",
+            "ocn_proposals",
+            "ocn_accepted",
+            "ocn_evaluated",
+            "ocn_rejected_crossing",
+            "ocn_rejected_loop",
+            "ocn_improved",
+            "ocn_trace_proposals",
+            "ocn_trace_energy",
+            "ocn_trace_accepted",
+        ),
         ("stop_reason", "dx") + _params("nx", "ny", "gamma", "sense", "seed"),
     ),
     # landvar diagnose: the entries of both families (LEM steady states and OCNs)
     "diagnostics": FileLayout(
         "landvar diagnose",
-        {
-            "m": _SCALAR,
-            "nx": _SCALAR,
-            "ny": _SCALAR,
-            "seed": _SCALAR,
-            "area_cells": ("node",),
-            "exceedance_x": ("exceedance_point",),
-            "exceedance_p": ("exceedance_point",),
-            "beta": _SCALAR,
-            "beta_r_squared": _SCALAR,
-            "beta_x_min": _SCALAR,
-            "beta_x_max": _SCALAR,
-        },
-        ("diag_kind", "source_converged", "source_max_residual"),
+        _required(
+            "diagnostics",
+            "m",
+            "nx",
+            "ny",
+            "seed",
+            "area_cells",
+            "exceedance_x",
+            "exceedance_p",
+            "beta",
+            "beta_r_squared",
+            "beta_x_min",
+            "beta_x_max",
+        ),
+        ("diag_kind", "source_converged", "source_max_residual") + (),
     ),
     # landvar claims: one row per claim
     "claims": FileLayout(
         "landvar claims",
-        {
-            name: ("claim",)
-            for name in (
-                "id",
-                "where",
-                "statement",
-                "paper_value",
-                "method",
-                "tolerance",
-                "tolerance_text",
-                "corrected_statement",
-                "measured_value",
-                "measured_spread",
-                "n_runs",
-                "measured",
-                "note",
-                "verdict",
-            )
-        },
+        _required(
+            "claims",
+            "id",
+            "where",
+            "statement",
+            "paper_value",
+            "method",
+            "tolerance",
+            "tolerance_text",
+            "corrected_statement",
+            "measured_value",
+            "measured_spread",
+            "n_runs",
+            "measured",
+            "note",
+            "verdict",
+        ),
         ("excluded_unconverged",) + _params("diagnostics"),
     ),
     # landvar stability-lsa: per m, and per (m, tabulated CI)
     "stability-lsa": FileLayout(
         "landvar stability-lsa",
-        {
-            "m": ("m",),
-            "ci": ("ci",),
-            "ci_critical_lsa": ("m",),
-            "ci_critical_lsa_coarse": ("m",),
-            "wavenumber_lsa": ("m",),
-            "wavelength_lsa": ("m",),
-            "parity_lsa": ("m",),
-            "sigma_max_lsa": ("m", "ci"),
-            "ci_critical_lsa_dinf": ("m",),
-            "wavelength_lsa_dinf": ("m",),
-            "sigma_max_lsa_dinf": ("m", "ci"),
-        },
+        _required(
+            "stability-lsa",
+            "m",
+            "ci",
+            "ci_critical_lsa",
+            "ci_critical_lsa_coarse",
+            "wavenumber_lsa",
+            "wavelength_lsa",
+            "parity_lsa",
+            "sigma_max_lsa",
+            "ci_critical_lsa_dinf",
+            "wavelength_lsa_dinf",
+            "sigma_max_lsa_dinf",
+        ),
         _params("m", "ci_curve", "points", "length"),
     ),
     # landvar stability-discrete: one (m, resolution); rates per tabulated CI
     "stability-discrete": FileLayout(
         "landvar stability-discrete",
-        {
-            "ci": ("ci",),
-            "ci_critical_discrete": (),
-            "wavelength_discrete": (),
-            "sigma_below": (),
-            "sigma_above": (),
-            "sigma_discrete": ("ci",),
-        },
+        _required(
+            "stability-discrete",
+            "ci",
+            "ci_critical_discrete",
+            "wavelength_discrete",
+            "sigma_below",
+            "sigma_above",
+            "sigma_discrete",
+        ),
         ("m", "dx") + _params("m", "cells", "width", "period", "dt", "t_end", "seed"),
     ),
     # landvar stability-critical: CI_cr by every method, per m (and resolution)
     "stability-critical": FileLayout(
         "landvar stability-critical",
-        {
-            "m": ("m",),
-            "cells": ("cells",),
-            "dx": ("cells",),
-            "ci_critical_lsa": ("m",),
-            "ci_critical_lsa_coarse": ("m",),
-            "wavelength_lsa": ("m",),
-            "parity_lsa": ("m",),
-            "ci_critical_lsa_dinf": ("m",),
-            "wavelength_lsa_dinf": ("m",),
-            "ci_critical_discrete": ("m", "cells"),
-            "wavelength_discrete": ("m", "cells"),
-        },
+        _required(
+            "stability-critical",
+            "m",
+            "cells",
+            "dx",
+            "ci_critical_lsa",
+            "ci_critical_lsa_coarse",
+            "wavelength_lsa",
+            "parity_lsa",
+            "ci_critical_lsa_dinf",
+            "wavelength_lsa_dinf",
+            "ci_critical_discrete",
+            "wavelength_discrete",
+        ),
         _params("lsa", "discrete"),
     ),
     # landvar route
     "routing": FileLayout(
         "landvar route",
-        {
-            "x": ("x",),
-            "y": ("y",),
-            "contributing_area": _YX,
-            "specific_catchment_area": _YX,
-            "facet_slope": _YX,
-            "facet_angle": _YX,
-        },
+        _required(
+            "routing",
+            "x",
+            "y",
+            "contributing_area",
+            "specific_catchment_area",
+            "facet_slope",
+            "facet_angle",
+        ),
         ("n_pits_resolved",) + _params("source", "variable", "dx"),
     ),
 }

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from landvar import io
+from landvar import fields, io
 from landvar.grid import RasterGrid
 
 
@@ -59,7 +59,7 @@ def test_params_hash_is_canonical_and_sensitive() -> None:
         io.params_hash({"a": float("nan")})
 
 
-def test_unregistered_variable_without_units_is_refused(tmp_path: Path) -> None:
+def test_a_variable_no_table_lists_needs_its_own_units(tmp_path: Path) -> None:
     ds = _dataset().assign(mystery=(("y", "x"), np.zeros((4, 5))))
     with pytest.raises(ValueError, match="mystery"):
         io.write_dataset(ds, tmp_path / "x.nc", kind="lem")
@@ -68,10 +68,29 @@ def test_unregistered_variable_without_units_is_refused(tmp_path: Path) -> None:
     io.write_dataset(ds, tmp_path / "x.nc", kind="lem")
 
 
-def test_registry_rejects_conflicting_definitions() -> None:
-    io.register("elevation", ("y", "x"), "m", "surface elevation h")  # same: fine
-    with pytest.raises(ValueError, match="already registered"):
-        io.register("elevation", ("y", "x"), "km", "surface elevation h")
+def test_dims_that_disagree_with_the_kinds_table_are_refused(tmp_path: Path) -> None:
+    ds = _dataset().assign(max_residual=(("y", "x"), np.zeros((4, 5))))  # a scalar in lem files
+    with pytest.raises(ValueError, match="max_residual.*dims"):
+        io.write_dataset(ds, tmp_path / "x.nc", kind="lem")
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_each_kind_is_annotated_from_its_own_table() -> None:
+    # one name, two meanings: the period of the fastest stripe in a stability-discrete file,
+    # the wavelength of the growing perturbation in the merged stability-critical table
+    ds = xr.Dataset({"wavelength_discrete": ((), 25.0)})
+    a = io.annotate(ds, "stability-discrete")["wavelength_discrete"].attrs["long_name"]
+    b = io.annotate(ds.expand_dims(m=1, cells=1), "stability-critical")
+    assert a == fields.STABILITY_DISCRETE["wavelength_discrete"].long_name
+    assert b["wavelength_discrete"].attrs["long_name"] != a
+    assert b["wavelength_discrete"].attrs["units"] == "m"
+
+
+def test_every_layout_variable_is_in_its_kinds_table() -> None:
+    assert set(io.LAYOUTS) == set(fields.FIELDS)
+    for kind, layout in io.LAYOUTS.items():
+        for name, dims in layout.variables.items():
+            assert fields.FIELDS[kind][name].dims == dims, (kind, name)
 
 
 def test_failed_write_leaves_no_file_and_keeps_the_old_one(

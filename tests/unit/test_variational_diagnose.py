@@ -4,9 +4,10 @@ import numpy as np
 import pytest
 
 from landvar import io
+from landvar.fields import DIAGNOSTICS
 from landvar.variational import claims, dual
 from landvar.variational.dataset import dataset_to_diagnostics, diagnostics_to_dataset
-from landvar.variational.diagnose import VARIABLES, diagnose_network, diagnose_steady_state
+from landvar.variational.diagnose import diagnose_network, diagnose_steady_state
 from landvar.variational.k0 import solve_poisson
 
 
@@ -33,7 +34,7 @@ def test_eroding_surface_blocks(eroding):
     assert 0.0 <= d["dual_frac_increase_nonneutral"] <= 1.0 and d["dual_n_valid"] == 300
     assert d["area_cells"].size == 39 * 39
     assert d["profile_h"].shape == (41,)
-    assert set(d) - {"kind"} <= set(VARIABLES)
+    assert set(d) - {"kind"} <= set(DIAGNOSTICS)
     # the continuum D = 0 identity differs from the grid one by the link factor and quadrature
     assert d["residual_d0"] != d["residual_d0_grid"]
 
@@ -65,7 +66,7 @@ def test_dataset_round_trip_through_io(eroding, tmp_path):
             assert back[key] == value
         else:
             np.testing.assert_array_equal(np.asarray(back[key]), np.asarray(value))
-    with pytest.raises(ValueError, match="VARIABLES"):
+    with pytest.raises(ValueError, match="DIAGNOSTICS"):
         diagnostics_to_dataset({"unknown_thing": 1.0})
 
 

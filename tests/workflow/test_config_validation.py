@@ -308,9 +308,7 @@ CASES = [
         ("lem.sweeps.fig2.ci", "1234.56789012345"),
         setter("lem", "sweeps", "fig2", "ci", [10, 1234.56789012345]),
     ),
-    Case(
-        "figS4-without-k0", ("figS4_k0_functional", "lem.k0"), deleter("lem", "k0")
-    ),
+    Case("figS4-without-k0", ("figS4_k0_functional", "lem.k0"), deleter("lem", "k0")),
     Case(
         "figS6-without-stability",
         ("figS6_channelization_threshold", "stability.continuum"),

@@ -75,9 +75,6 @@ def run(args: argparse.Namespace) -> int:
         kind = "f8" if all(isinstance(v, float | int) for v in values) else str
         columns[key] = ("claim", np.asarray(values, dtype=kind))
     ds = xr.Dataset(columns)
-    units = {"tolerance": "1", "measured_value": "1", "measured_spread": "1", "n_runs": "1"}
-    for name in ds.data_vars:
-        ds[name].attrs.update(units=units.get(name, "1"), long_name=f"claims table: {name}")
     # the table's parameters are its inputs: their files and the hashes of what made them
     table_inputs = {
         "diagnostics": " ".join(str(p) for p in args.diagnostics),

@@ -15,26 +15,6 @@ from landvar.commands import _inputs as inputs
 
 _NAN_NOTE = "NaN where this m or resolution was not run"
 
-#: name -> (units, long_name) of every variable written
-METADATA = {
-    "m": ("1", "area exponent m of the erosion term"),
-    "cells": ("1", "cells across the stripe of the discrete model"),
-    "dx": ("m", "node spacing of the discrete model"),
-    "ci_discrete": ("1", "channelization index of the tabulated discrete growth rates"),
-    "ci_critical_lsa": ("1", "critical CI of the unchannelled stripe, continuum linear theory"),
-    "ci_critical_lsa_coarse": ("1", "ci_critical_lsa with half the collocation points"),
-    "wavelength_lsa": ("m", "wavelength of the continuum critical mode"),
-    "parity_lsa": ("1", "parity of the continuum critical mode about the divide"),
-    "ci_critical_lsa_dinf": ("1", "critical CI, continuum theory with D-infinity's turning 4/pi"),
-    "wavelength_lsa_dinf": ("m", "wavelength of that critical mode"),
-    "parity_lsa_dinf": ("1", "parity of that critical mode about the divide"),
-    "ci_critical_discrete": ("1", "critical CI of the discrete unchannelled stripe (transients)"),
-    "wavelength_discrete": ("m", "dominant wavelength of the growing discrete perturbation"),
-    "sigma_below_discrete": ("1", "discrete growth rate x l^2/D just below CI_cr"),
-    "sigma_above_discrete": ("1", "discrete growth rate x l^2/D just above CI_cr"),
-    "sigma_discrete": ("1", "discrete growth rate x l^2/D, extrapolated to dt -> 0"),
-}
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="netCDF file to write")
@@ -110,8 +90,6 @@ def run(args: argparse.Namespace) -> int:
         },
         attrs={"title": "critical channelization index of the unchannelled stripe"},
     )
-    for name, (units, long_name) in METADATA.items():
-        out[name].attrs.update(units=units, long_name=long_name)
     for name in ("ci_critical_discrete", "wavelength_discrete", "sigma_discrete"):
         out[name].attrs["comment"] = _NAN_NOTE
     params = {

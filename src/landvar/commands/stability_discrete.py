@@ -19,24 +19,6 @@ from landvar.commands import _inputs as inputs
 
 log = logging.getLogger("landvar.stability-discrete")
 
-_RATE = "growth rate x l^2/D of small perturbations of the discrete unchannelled stripe"
-#: name -> (units, long_name) of every variable written
-METADATA = {
-    "ci": ("1", "channelization index CI = K l^(m+1) / D of the tabulated rates"),
-    "ci_critical_discrete": ("1", "critical CI of the discrete unchannelled stripe (transients)"),
-    "wavelength_discrete": ("m", "period of the fastest one-wavelength stripe at CI_cr"),
-    "ci_critical_long": ("1", "critical CI on the stripe of --period widths"),
-    "scan_wavelength": ("m", "period of each scanned one-wavelength stripe"),
-    "scan_sigma": ("1", _RATE + ", one-wavelength stripes at ci_critical_long"),
-    "ci_below": ("1", "CI of the confirming transient below CI_cr"),
-    "ci_above": ("1", "CI of the confirming transient above CI_cr"),
-    "sigma_below": ("1", _RATE + ", below CI_cr (must be < 0)"),
-    "sigma_above": ("1", _RATE + ", above CI_cr (must be > 0)"),
-    "sigma_discrete": ("1", _RATE + ", extrapolated to dt -> 0"),
-    "sigma_discrete_dt": ("1", _RATE + ", with the step dt_curve"),
-    "sigma_discrete_half": ("1", _RATE + ", with the step dt_curve / 2"),
-}
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     from landvar.stability.discrete import stripe_threshold
@@ -234,8 +216,6 @@ def run(args: argparse.Namespace) -> int:
             "critical_columns": found.columns,
         },
     )
-    for name, (units, long_name) in METADATA.items():
-        ds[name].attrs.update(units=units, long_name=long_name)
     params = {
         "m": float(args.m),
         "cells": int(args.cells),

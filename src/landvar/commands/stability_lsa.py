@@ -19,27 +19,6 @@ from landvar.commands import _inputs as inputs
 
 log = logging.getLogger("landvar.stability-lsa")
 
-_RATE = "growth rate x l^2/D of the fastest perturbation"
-#: name -> (units, long_name) of every variable written
-METADATA = {
-    "m": ("1", "area exponent m of the erosion term"),
-    "ci": ("1", "channelization index CI = K l^(m+1) / D of the tabulated rates"),
-    "ci_critical_lsa": ("1", "critical CI of the unchannelled stripe, continuum linear theory"),
-    "ci_critical_lsa_coarse": ("1", "ci_critical_lsa with half the collocation points"),
-    "wavenumber_lsa": ("1", "wavenumber k l of the critical mode"),
-    "wavelength_lsa": ("m", "wavelength 2 pi l / k of the critical mode"),
-    "parity_lsa": ("1", "parity of the critical mode about the divide (even or odd)"),
-    "sigma_max_lsa": ("1", _RATE),
-    "sigma_max_even_lsa": ("1", _RATE + ", even about the divide"),
-    "sigma_max_odd_lsa": ("1", _RATE + ", odd about the divide"),
-    "wavenumber_even_lsa": ("1", "wavenumber k l of the fastest even perturbation"),
-    "wavenumber_odd_lsa": ("1", "wavenumber k l of the fastest odd perturbation"),
-    "ci_critical_lsa_dinf": ("1", "critical CI, continuum theory with D-infinity's turning 4/pi"),
-    "wavelength_lsa_dinf": ("m", "wavelength of the critical mode with D-infinity's turning"),
-    "parity_lsa_dinf": ("1", "parity of that critical mode about the divide"),
-    "sigma_max_lsa_dinf": ("1", _RATE + ", with D-infinity's turning 4/pi"),
-}
-
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="netCDF file to write")
@@ -164,8 +143,6 @@ def run(args: argparse.Namespace) -> int:
         coords={"m": ("m", ms), "ci": ("ci", curve)},
         attrs={"title": "continuum linear stability of the unchannelled stripe"},
     )
-    for name, (units, long_name) in METADATA.items():
-        ds[name].attrs.update(units=units, long_name=long_name)
     params = {
         "m": [float(m) for m in ms],
         "ci_curve": [float(c) for c in curve],

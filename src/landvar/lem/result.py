@@ -1,4 +1,4 @@
-"""Result of a steady-state run and its netCDF layout."""
+"""Result of a steady-state run and its in-memory dataset (metadata: ``landvar.fields.LEM``)."""
 
 from __future__ import annotations
 
@@ -11,25 +11,6 @@ from numpy.typing import NDArray
 from landvar import io
 from landvar.lem.params import LEMParams
 from landvar.routing import FlowRouting
-
-io.register(
-    "steady_state_residual",
-    ("y", "x"),
-    "m yr-1",
-    "steady-state residual R = D lap(h) - K a^m S + U",
-)
-io.register("residual_history", ("step",), "1", "max|R|/U after each accepted solver step")
-io.register(
-    "dt_history",
-    ("step",),
-    "yr",
-    "pseudo-time step of each accepted step (inf: D = 0 sweep)",
-)
-io.register("max_residual", (), "1", "final max|R|/U over the grid")
-io.register("converged", (), "1", "1 if max|R| <= tol U was reached, else 0")
-io.register("steps", (), "1", "number of accepted solver steps")
-io.register("pseudo_time", (), "yr", "sum of the accepted pseudo-time steps")
-io.register("mean_elevation", (), "m", "trapezoid mean elevation sum(h) / ((nx-1)(ny-1))")
 
 
 @dataclass(frozen=True, eq=False)
@@ -140,15 +121,14 @@ class LEMResult:
             coords={"x": ("x", grid.x), "y": ("y", grid.y)},
         )
         ds["step"] = ("step", np.arange(1, self.steps + 1, dtype=np.int64))
-        ds["step"].attrs.update(units="1", long_name="accepted solver step")
         ds.attrs.update(
             stop_reason=self.stop_reason,
             solver_method=self.method,
             rejected_steps=int(self.rejected_steps),
             coupled_steps=int(self.coupled_steps),
-            dt_restarts=int(self.restarts),
-            newton_probes=int(self.probes),
-            stall_kicks=int(self.kicks),
+            restarts=int(self.restarts),
+            probes=int(self.probes),
+            kicks=int(self.kicks),
             retries=int(self.retries),
             channelization_index=float(self.params.ci()),
         )

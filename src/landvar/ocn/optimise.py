@@ -32,34 +32,6 @@ STOP_REASONS = {_kernels.STOP_PATIENCE: "patience", _kernels.STOP_CAP: "max_prop
 
 ProgressCallback = Callable[..., None]
 
-# --------------------------------------------------------------------------- file variables
-
-io.register(
-    "ocn_receiver",
-    ("y", "x"),
-    "1",
-    "flat index row*nx+col of the D8 receiver node, -1 at outlets (perimeter)",
-)
-io.register("ocn_area", ("y", "x"), "1", "OCN drainage area A in nodes, own node included")
-io.register(
-    "ocn_specific_catchment_area",
-    ("y", "x"),
-    "m",
-    "OCN specific catchment area a = A dx^2 / dx = A dx with dx = 1 m",
-)
-io.register("ocn_path_length", ("y", "x"), "1", "D8 links from node to its outlet")
-io.register("ocn_energy", (), "1", "OCN energy J = sum_i F_i A_i^gamma (full recomputation)")
-io.register("ocn_initial_energy", (), "1", "OCN energy J of the initial network")
-io.register("ocn_proposals", (), "1", "number of proposed moves")
-io.register("ocn_accepted", (), "1", "number of accepted moves")
-io.register("ocn_evaluated", (), "1", "number of valid proposals whose energy change was computed")
-io.register("ocn_rejected_crossing", (), "1", "proposals rejected for crossing a diagonal link")
-io.register("ocn_rejected_loop", (), "1", "proposals rejected for closing a loop")
-io.register("ocn_improved", (), "1", "number of accepted strict improvements of J")
-io.register("ocn_trace_proposals", ("ocn_trace",), "1", "proposals made at trace sample")
-io.register("ocn_trace_energy", ("ocn_trace",), "1", "energy J at trace sample (incremental)")
-io.register("ocn_trace_accepted", ("ocn_trace",), "1", "accepted moves at trace sample")
-
 
 # --------------------------------------------------------------------------- result
 

@@ -22,7 +22,7 @@ re-exported here: they share their module's name and would shadow it.
 
 from landvar.exceedance import fit_exceedance_exponent
 from landvar.variational.claims import REGISTRY, evaluate, render_markdown
-from landvar.variational.diagnose import VARIABLES, diagnose_network, diagnose_steady_state
+from landvar.variational.diagnose import diagnose_network, diagnose_steady_state
 from landvar.variational.dual import d8_receivers, dual_test, network_energy
 from landvar.variational.identities import continuum_identities, grid_identities
 from landvar.variational.invariance import invariance_statistics, mean_elevation_statistics
@@ -32,7 +32,6 @@ from landvar.variational.similarity import compare_area_distributions
 
 __all__ = [
     "REGISTRY",
-    "VARIABLES",
     "compare_area_distributions",
     "continuum_identities",
     "d8_receivers",

@@ -1,9 +1,9 @@
 """One call per steady state (or network): every variational diagnostic as named numbers/arrays.
 
 :func:`diagnose_steady_state` and :func:`diagnose_network` return flat dicts whose keys are
-listed, with units and long names, in :data:`VARIABLES`; :mod:`.claims` reads lists of such
-dicts. Non-numeric entries (``kind``, ``sense``) are strings. Nothing here touches files; see
-:mod:`.dataset` for the xarray form the CLI writes.
+listed, with units and long names, in :data:`landvar.fields.DIAGNOSTICS`; :mod:`.claims` reads
+lists of such dicts. Non-numeric entries (``kind``, ``sense``) are strings. Nothing here
+touches files; see :mod:`.dataset` for the xarray form the CLI writes.
 """
 
 from __future__ import annotations
@@ -39,174 +39,6 @@ from landvar.variational.morphology import mean_profile, profile_fullness, symme
 
 #: reroutes sampled by the dual test of one steady state or network
 N_DUAL = 2000
-
-#: name -> (dims, units, long_name) of every entry the diagnose functions can return.
-VARIABLES: dict[str, tuple[tuple[str, ...], str, str]] = {
-    # parameters
-    "m": ((), "1", "erosion exponent m (1 - gamma for OCNs)"),
-    "gamma": ((), "1", "OCN exponent gamma of sum A^gamma"),
-    "K": ((), "m^(1-m) yr-1", "erodibility K"),
-    "D": ((), "m2 yr-1", "diffusivity D"),
-    "U": ((), "m yr-1", "uplift rate U"),
-    "dx": ((), "m", "node spacing"),
-    "ny": ((), "1", "number of node rows"),
-    "nx": ((), "1", "number of node columns"),
-    "length": ((), "m", "distance l between the h = 0 edges used in CI"),
-    "ci": ((), "1", "channelization index K l^(m+1) / D (inf for D = 0)"),
-    "seed": ((), "1", "seed of the random perturbations of the diagnostics"),
-    # identities, exact grid forms
-    "sum_cell_h": ((), "m3", "sum of cell_area * h"),
-    "sum_area_drop": ((), "m3", "sum of A * (h - sum_k P_k h_k), D-infinity"),
-    "sum_slope_link": ((), "m3", "dx^2 sum a s F"),
-    "uplift_term_grid": ((), "m3", "(dx^2/K) sum F a^(1-m) U"),
-    "diffusion_term_grid": ((), "m3", "(D dx^2/K) sum F a^(1-m) Laplacian(h)"),
-    "boundary_term_grid": ((), "m3", "(D/K) boundary integral of a^(1-m) dh/dn, 2nd order"),
-    "residual_dinf": ((), "1", "relative residual of sum cell_area h = sum A dh"),
-    "residual_link": ((), "1", "relative residual of sum A dh = dx^2 sum a s F"),
-    "residual_d0_grid": ((), "1", "relative residual of sum cell_area h = uplift_term_grid"),
-    "residual_grid": ((), "1", "relative residual of the exact grid identity (uplift + diffusion)"),
-    "residual_boundary_grid": ((), "1", "relative gap sum cell_area h vs uplift + boundary term"),
-    "boundary_mismatch": ((), "1", "|boundary - diffusion term| / max of both"),
-    "residual_predicted": ((), "1", "identity residual predicted from the steady-state residual"),
-    "steady_residual": ((), "1", "max |U + D Lap h - K a^m s| / U"),
-    "mean_F": ((), "1", "mean link factor F of the interior nodes"),
-    "mean_h_interior": ((), "m", "mean elevation of the interior nodes"),
-    "mean_h_trapezoid": ((), "m", "domain mean elevation, trapezoid rule"),
-    "n_pits": ((), "1", "interior pits resolved by the routing"),
-    "ocn_energy_ratio": ((), "1", "sum cell_area h / ((U/K) dx^2 sum a^(1-m)), no link factor"),
-    # identities, continuum forms with the D-infinity a
-    "int_h": ((), "m3", "integral of h (trapezoid)"),
-    "uplift_term": ((), "m3", "(U/K) integral of a^(1-m) (trapezoid)"),
-    "diffusion_term": ((), "m3", "(D/K) integral of a^(1-m) Laplacian(h)"),
-    "boundary_term": ((), "m3", "(D/K) boundary integral of a^(1-m) dh/dn, 1st order"),
-    "weak_term": ((), "m3", "(D/K) integral of h Laplacian(a^(1-m)) (summed by parts)"),
-    "functional_G": ((), "m3", "paper's J_G = int h - weak_term"),
-    "residual_d0": ((), "1", "relative residual of int h = (U/K) int a^(1-m)"),
-    "residual_dh": ((), "1", "relative residual of the continuum Laplacian (dh) form"),
-    "residual_boundary": ((), "1", "relative gap int h vs the paper's boundary form"),
-    "residual_functional_G": ((), "1", "relative residual of J_G = boundary form"),
-    # second variation
-    "sv_along_full": (("along_mode",), "m3", "full second variation of J2, along-flow g"),
-    "sv_along_paper": (("along_mode",), "m3", "paper's eq. 2nd_var_D0, along-flow g"),
-    "sv_along_fd": (("along_mode",), "m3", "finite-difference curvature of J2, along-flow g"),
-    "sv_along_cross_fraction": (("along_mode",), "1", "cross-flow fraction of along-flow g"),
-    "sv_random_full": (("random_mode",), "m3", "full second variation of J2, random smooth g"),
-    "sv_random_paper": (("random_mode",), "m3", "paper's eq. 2nd_var_D0, random smooth g"),
-    "sv_random_fd": (("random_mode",), "m3", "finite-difference curvature, random smooth g"),
-    "sv_random_cross_fraction": (("random_mode",), "1", "cross-flow fraction of random g"),
-    "sv_cross_full": (("cross_mode",), "m3", "full second variation of J2, cross-flow g"),
-    "sv_cross_paper": (("cross_mode",), "m3", "paper's eq. 2nd_var_D0, cross-flow g"),
-    "sv_cross_fd": (("cross_mode",), "m3", "finite-difference curvature of J2, cross-flow g"),
-    "sv_cross_cross_fraction": (("cross_mode",), "1", "cross-flow fraction of cross-flow g"),
-    "sv_cross_eigenvalue": (
-        ("cross_mode",),
-        "m",
-        "smooth-mode eigenvalue of the cross-flow g (the end of the spectrum of sign m - 1)",
-    ),
-    **{
-        f"sv_{tag}_{key}": ((f"{tag}_mode", *dims), units, f"{text}, {family}")
-        for tag, family in (
-            ("along", "along-flow g"),
-            ("random", "random smooth g"),
-            ("cross", "cross-flow g"),
-        )
-        for key, dims, units, text in (
-            ("first", (), "m3", "first variation dJ2[h + eps g]/deps at eps = 0"),
-            (
-                "first_d0",
-                (),
-                "m3",
-                "p * integral of g, the first variation at a D = 0 steady state",
-            ),
-            ("step_scale", (), "1", "step scale min |grad h| / |grad g| of the J2 line"),
-            ("line", ("sv_step",), "m3", "J2[h + eps g] - J2[h], eps = sv_step * step scale"),
-        )
-    },
-    "sv_step": (("sv_step",), "1", "steps of the J2 lines as fractions of their step scale"),
-    "sv_eigenvalues": (("smooth_mode",), "m", "second-variation spectrum on sine modes"),
-    "sv_cross_fraction_min": ((), "1", "cross-flow fraction of the lowest smooth mode"),
-    "sv_cross_fraction_max": ((), "1", "cross-flow fraction of the highest smooth mode"),
-    "sv_fd_max_rel_error": ((), "1", "max |FD - full| / |full| over all variations"),
-    "sv_zero_gradient_cells": ((), "1", "cells with zero gradient (second variation skipped)"),
-    "j2": ((), "m3", "J2 = (U/K)^(1/m) sum over cells of |grad h|^((m-1)/m) dx^2"),
-    # dual test
-    "dual_energy": ((), "cells^(1-m)", "sum over interior nodes of A^(1-m), A in cells"),
-    "dual_n_valid": ((), "1", "valid single-link reroutes tried"),
-    "dual_frac_increase": ((), "1", "fraction of reroutes increasing sum A^(1-m)"),
-    "dual_frac_decrease": ((), "1", "fraction of reroutes decreasing sum A^(1-m)"),
-    "dual_frac_increase_nonneutral": ((), "1", "fraction increasing among non-neutral moves"),
-    "dual_median_rel_change": ((), "1", "median relative change of sum A^(1-m)"),
-    "dual_crossings_initial": ((), "1", "crossing diagonal pairs in the tested network"),
-    "dual_delta": (("dual_trial",), "cells^(1-m)", "change of sum A^(1-m) by each valid reroute"),
-    "dual_cross_frac_increase_nonneutral": (
-        (),
-        "1",
-        "the same network scored under m' = 2 - m: fraction increasing, non-neutral",
-    ),
-    "dual_null_random_frac_increase_nonneutral": (
-        (),
-        "1",
-        "seeded random spanning forest on the grid: fraction increasing, non-neutral",
-    ),
-    "dual_null_pyramid_frac_increase_nonneutral": (
-        (),
-        "1",
-        "steepest descent on a seeded noisy pyramid: fraction increasing, non-neutral",
-    ),
-    # K = 0
-    "k0_eps": (("k0_eps",), "1", "step along h_ss + eps g (g scaled to max h_ss)"),
-    "k0_J_paper": (("k0_eps",), "m3", "paper's K = 0 functional int h + D/(2U)|grad h|^2"),
-    "k0_J_corrected": (("k0_eps",), "m3", "corrected functional int D/(2U)|grad h|^2 - h"),
-    "k0_argmin_paper": ((), "1", "minimiser eps* of the paper's functional along g"),
-    "k0_argmin_corrected": ((), "1", "minimiser eps* of the corrected functional along g"),
-    "k0_dJ_paper": ((), "m3", "first variation of the paper's functional at h_ss"),
-    "k0_dJ_corrected": ((), "m3", "first variation of the corrected functional at h_ss"),
-    "k0_rel_min_corrected": ((), "1", "(min J_corr + int h / 2) / (int h / 2)"),
-    "k0_self_eps": (("k0_self_eps",), "1", "step along h_ss + eps h_ss (g = h_ss)"),
-    "k0_self_J_paper": (("k0_self_eps",), "m3", "paper's K = 0 functional along (1 + eps) h_ss"),
-    "k0_self_J_corrected": (("k0_self_eps",), "m3", "corrected functional along (1 + eps) h_ss"),
-    "k0_self_argmin_paper": ((), "1", "minimiser eps* of the paper's functional along g = h_ss"),
-    "k0_self_argmin_corrected": ((), "1", "minimiser eps* of the corrected one along g = h_ss"),
-    "k0_self_min_paper": ((), "m3", "minimum of the paper's functional along g = h_ss"),
-    "k0_self_min_corrected": ((), "m3", "minimum of the corrected functional along g = h_ss"),
-    "k0_min_paper": ((), "m3", "minimum of the paper's functional along h_ss + eps g"),
-    "k0_min_corrected": ((), "m3", "minimum of the corrected functional along h_ss + eps g"),
-    "k0_J0_paper": ((), "m3", "paper's functional at h_ss (eps = 0)"),
-    "k0_J0_corrected": ((), "m3", "corrected functional at h_ss (eps = 0)"),
-    "k0_d2J": ((), "m3", "second variation (D/U) int |grad g|^2 of both functionals"),
-    # linear stability (landvar.lem.spectrum), K > 0 and D > 0
-    "relaxation_time": ((), "yr", "relaxation time t_r of the run (unit of the shifts)"),
-    "sigma_max": ((), "yr-1", "largest real part of the eigenvalues found, linearised model"),
-    "sigma_max_relaxation": ((), "1", "sigma_max times the relaxation time"),
-    "linearly_stable": ((), "1", "1 if every eigenvalue found has a negative real part"),
-    "stability_eigenvalue_real": (("stability_eigenvalue",), "yr-1", "real part of eigenvalue"),
-    "stability_eigenvalue_imag": (("stability_eigenvalue",), "yr-1", "imaginary part"),
-    "stability_shift": (("stability_shift",), "yr-1", "shift of the shift-invert search"),
-    "stability_radius": (
-        ("stability_shift",),
-        "yr-1",
-        "every eigenvalue within this distance of the shift is listed",
-    ),
-    "stability_mode": (
-        ("y", "x"),
-        "1",
-        "real part of the eigenvector of the leading eigenvalue, max |.| = 1",
-    ),
-    # distributions and shape
-    "area_cells": (("node",), "1", "contributing area of interior nodes in cells, sorted"),
-    "exceedance_x": (("exceedance_point",), "1", "area in cells"),
-    "exceedance_p": (("exceedance_point",), "1", "exceedance probability P(A >= x)"),
-    "beta": ((), "1", "fitted exceedance exponent beta"),
-    "beta_x_min": ((), "1", "lower end of the fit range [cells]"),
-    "beta_x_max": ((), "1", "upper end of the fit range [cells]"),
-    "beta_r_squared": ((), "1", "coefficient of determination of the log-log fit"),
-    "symmetry_defect": ((), "1", "||h - symmetrised h|| / ||h||"),
-    "profile_y": (("profile_node",), "m", "y coordinate of the mean profile"),
-    "profile_h": (("profile_node",), "m", "mean elevation profile across the domain"),
-    "profile_fullness": ((), "1", "trapezoid mean of the mean profile over its maximum"),
-    "profile_x0": ((), "m", "start of the x-window of the mean profile"),
-    "profile_x1": ((), "m", "end of the x-window of the mean profile"),
-}
 
 
 #: ε of the K = 0 lines along a smooth g (every 0.05, and every 0.002 within ±0.1, where the
@@ -392,9 +224,9 @@ def diagnose_steady_state(
     Returns
     -------
     dict
-        Keys of :data:`VARIABLES` that apply (K = 0 runs have the K = 0 block and no erosion
-        identities; K > 0 runs the identities, second variation and dual blocks), plus
-        ``kind = "lem"``.
+        Keys of :data:`landvar.fields.DIAGNOSTICS` that apply (K = 0 runs have the K = 0 block
+        and no erosion identities; K > 0 runs the identities, second variation and dual
+        blocks), plus ``kind = "lem"``.
     """
     h = as_field(elevation, "elevation")
     if h.ndim != 2:
