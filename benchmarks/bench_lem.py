@@ -149,6 +149,7 @@ def run_case(
         dx=dx,
         restarts=r.restarts,
         retries=r.retries,
+        transient=r.transient_steps,
         seed=seed,
         m=m,
         ci=ci,
@@ -215,7 +216,7 @@ def header() -> str:
     return (
         f"{'domain':>8} {'seed':>8} {'m':>4} {'CI':>7} {'wall s':>7} {'CPU s':>7} {'steps':>6} "
         f"{'coupled':>7} {'LU':>5} {'probes':>6} {'restarts':>8} {'kicks':>5} {'retries':>7} "
-        f"{'max|R|/U':>9} {'conv':>5} {'mean h m':>9} "
+        f"{'transient':>9} {'max|R|/U':>9} {'conv':>5} {'mean h m':>9} "
         f"{'valleys':>7} {'basins':>6} {'heads':>5}"
     )
 
@@ -225,7 +226,8 @@ def line(row: dict) -> str:
         f"{row['domain']:>8} {row['seed']:>8d} {row['m']:>4g} {row['ci']:>7g} {row['wall']:>7.1f} "
         f"{row['cpu']:>7.1f} {row['steps']:>6d} {row['coupled']:>7d} {row['lu']:>5d} "
         f"{row['probes']:>6d} {row['restarts']:>8d} {row['kicks']:>5d} {row['retries']:>7d} "
-        f"{row['residual']:>9.2e} {str(row['converged']):>5} {row['mean']:>9.4g} "
+        f"{row['transient']:>9d} {row['residual']:>9.2e} {str(row['converged']):>5} "
+        f"{row['mean']:>9.4g} "
         f"{row['valleys']:>7d} {row['basins']:>6d} {row['heads']:>5d}"
     )
 
@@ -277,7 +279,8 @@ def scaling(args: argparse.Namespace, policy: SolverPolicy) -> list[str]:
     cases = [tuple(float(v) for v in c.split(":")) for c in args.cases]
     print(
         f"{'nodes':>8} {'dx m':>6} {'m':>4} {'CI':>7} {'start':>8} {'wall s':>8} {'steps':>6} "
-        f"{'LU':>5} {'restart':>7} {'retry':>5} {'kicks':>5} {'max|R|/U':>9} {'conv':>5} "
+        f"{'LU':>5} {'restart':>7} {'retry':>5} {'kicks':>5} {'transient':>9} {'max|R|/U':>9} "
+        f"{'conv':>5} "
         f"{'mean h m':>9}"
     )
     failed = []
@@ -295,7 +298,8 @@ def scaling(args: argparse.Namespace, policy: SolverPolicy) -> list[str]:
             print(
                 f"{n * n:>8d} {dx:>6.4g} {m:>4g} {ci:>7g} {label:>8} {row['wall']:>8.1f} "
                 f"{row['steps']:>6d} {row['lu']:>5d} {row['restarts']:>7d} {row['retries']:>5d} "
-                f"{row['kicks']:>5d} {row['residual']:>9.2e} {str(row['converged']):>5} "
+                f"{row['kicks']:>5d} {row['transient']:>9d} {row['residual']:>9.2e} "
+                f"{str(row['converged']):>5} "
                 f"{row['mean']:>9.4g}",
                 flush=True,
             )

@@ -41,6 +41,11 @@ class SolverPolicy:
         restarts in a row that came back no better than half the best stall before, the
         surface within ``kick_radius`` nodes of each node over the tolerance gets seeded noise
         of amplitude ``perturbation * kick_growth**k`` (k = kicks so far).
+    Physical time
+        A wandering after the retries continues from its current surface in physical time:
+        dt held at ``transient_dt`` relaxation times (backward Euler, areas lagged one step),
+        without stall or wander handling, until the residual test passes or a limit stops
+        the run. 0 restarts dt like a stall instead.
     """
 
     dt0_fraction: float = 1e-2
@@ -66,6 +71,7 @@ class SolverPolicy:
     kick_after: int = 1
     kick_radius: int = 3
     kick_growth: float = 2.0
+    transient_dt: float = 0.05
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -76,6 +82,11 @@ class SolverPolicy:
                 raise ValueError(f"SolverPolicy.{f.name} is a count, got {value!r}")
             if not value >= 0:
                 raise ValueError(f"SolverPolicy.{f.name} must be >= 0, got {value!r}")
+        if self.transient_dt >= self.newton_at:
+            raise ValueError(
+                f"SolverPolicy.transient_dt ({self.transient_dt!r}) must lie below newton_at"
+                f" ({self.newton_at!r}): the physical-time phase is not a Newton regime"
+            )
         if self.min_growth < 1.0:
             raise ValueError(f"SolverPolicy.min_growth must be >= 1, got {self.min_growth!r}")
 

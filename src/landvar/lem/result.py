@@ -60,6 +60,9 @@ class LEMResult:
     kicks : int
         Times a stall that restarts could not leave was perturbed (seeded noise around the
         nodes over the tolerance; see ``landvar.lem.solver``).
+    transient_steps : int
+        Accepted steps of the physical-time phase (dt held at a fraction of the relaxation
+        time, after the retries also wandered); 0 if the run never needed it.
     """
 
     params: LEMParams
@@ -84,6 +87,7 @@ class LEMResult:
     probes: int = 0
     kicks: int = 0
     retries: int = 0
+    transient_steps: int = 0
 
     @property
     def mean_elevation(self) -> float:
@@ -130,6 +134,7 @@ class LEMResult:
             probes=int(self.probes),
             kicks=int(self.kicks),
             retries=int(self.retries),
+            transient_steps=int(self.transient_steps),
             channelization_index=float(self.params.ci()),
         )
         return io.attach_parameters(ds, self.params.to_dict())

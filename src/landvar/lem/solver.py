@@ -27,6 +27,10 @@ facets and areas recomputed from it; ``_kernels.residual``). Nothing else counts
    *kick* of the surface around the nodes over the tolerance (a sliding mode: no root on
    either side of a facet switch); and, if the run wanders far from convergence, a *retry*:
    a new attempt from the initial surface with tighter linear solves.
+5. **Physical time.** If the retry wanders too, the run goes on from its current surface with
+   dt held at ``transient_dt`` relaxation times: backward Euler with the areas lagged one
+   step, which follows the landscape's own evolution towards a steady state it would reach
+   (the large-dt iteration can settle on unstable ones, or on none).
 
 ``K = 0``: the Poisson problem is linear and its Jacobian exact: the same iteration with
 ``dt = dt_max`` from the first step (one Newton step). ``D = 0``: ``K a^m S = U`` is solved node
@@ -177,6 +181,7 @@ class _Run:
         self.probes = 0
         self.kicks = 0
         self.retries = 0
+        self.transient_steps = 0
         self.linears: list[LinearSolver] = []  # one per attempt
 
     def record(self, state: State, dt: float) -> None:
@@ -230,6 +235,7 @@ class _Run:
             probes=self.probes,
             kicks=self.kicks,
             retries=self.retries,
+            transient_steps=self.transient_steps,
             factorizations=sum(linear.factorizations for linear in self.linears),
         )
 
@@ -269,11 +275,23 @@ class _Attempt:
     wanders while the run may still retry; ``state`` and ``reason`` then say where and why.
     """
 
-    def __init__(self, run: _Run, ops: Operators, h0: NDArray[np.float64], forcing: float):
+    def __init__(
+        self,
+        run: _Run,
+        ops: Operators,
+        h0: NDArray[np.float64],
+        forcing: float,
+        transient: bool = False,
+    ):
         p, pol = run.params, run.policy
         self.run, self.p, self.pol, self.ops = run, p, pol, ops
         self.forcing = forcing
-        if p.dt_initial > 0:
+        # a physical-time attempt holds dt at a fraction of the relaxation time throughout
+        self.transient = transient
+        self.dt_cap = pol.transient_dt * p.relaxation_time() if transient else p.dt_max
+        if transient:
+            self.dt = self.dt_cap
+        elif p.dt_initial > 0:
             self.dt = p.dt_initial
         elif p.K == 0:
             self.dt = p.dt_max  # linear problem, exact Jacobian: Newton from the start
@@ -358,8 +376,9 @@ class _Attempt:
         ratio = old.rms_signed / new.rms_signed if new.rms_signed > 0 else p.dt_growth
         self.state = new
         self.run.record(new, self.dt)
+        self.run.transient_steps += self.transient
         growth = min(max(ratio, self.pol.min_growth), p.dt_growth)
-        self.dt = min(self.dt * growth, p.dt_max)
+        self.dt = min(self.dt * growth, self.dt_cap)
 
     def _probe_if_stalled(self, newton: bool) -> None:
         """Probe from the best state of a stalled Newton-regime stretch (in a cycle the
@@ -394,7 +413,7 @@ class _Attempt:
             return None
         if self.stall.idle(run.steps) < patience:
             return None
-        if not endgame and run.retries < pol.retries:
+        if not endgame and (run.retries < pol.retries or pol.transient_dt > 0):
             return _WANDERING
         run.restarts += 1
         if endgame:  # did the restarts come back to a stall no better than before?
@@ -424,14 +443,22 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
         outcome = attempt.iterate()
         if outcome != _WANDERING:
             return run.result(attempt.state, outcome == _CONVERGED, attempt.reason, method)
+        if run.retries < pol.retries:
+            log.info(
+                "wandering at max|R|/U=%.3g after %d steps: starting again from the initial "
+                "surface with forcing factor %g",
+                attempt.state.max_residual / p.U, run.steps, pol.forcing_factor_wander,
+            )  # fmt: skip
+            run.retries += 1
+            run.time = 0.0
+            attempt = _Attempt(run, ops, h0, pol.forcing_factor_wander)
+            continue
         log.info(
-            "wandering at max|R|/U=%.3g after %d steps: starting again from the initial "
-            "surface with forcing factor %g",
-            attempt.state.max_residual / p.U, run.steps, pol.forcing_factor_wander,
+            "wandering again at max|R|/U=%.3g after %d steps: continuing in physical time, "
+            "dt = %g relaxation times",
+            attempt.state.max_residual / p.U, run.steps, pol.transient_dt,
         )  # fmt: skip
-        run.retries += 1
-        run.time = 0.0
-        attempt = _Attempt(run, ops, h0, pol.forcing_factor_wander)
+        attempt = _Attempt(run, ops, attempt.state.h, pol.forcing_factor_wander, transient=True)
 
 
 def _kick(
