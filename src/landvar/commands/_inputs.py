@@ -300,3 +300,10 @@ def default_of(func: Callable, name: str):
     if default is inspect.Parameter.empty:
         raise TypeError(f"{func.__qualname__}() has no default for {name!r}")
     return default
+
+
+def add_config_hash_option(parser) -> None:
+    """``--config-sha256``: the pipeline passes the hash of the config entries of the run."""
+    parser.add_argument(
+        "--config-sha256", default=None, help="hash of the pipeline config entries of this run"
+    )

@@ -14,9 +14,7 @@ from landvar.commands.lem import add_param_options, params_from_args
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", required=True, help="netCDF file to write (attributes only)")
-    parser.add_argument(
-        "--config-sha256", default=None, help="hash of the pipeline config entries of this run"
-    )
+    inputs.add_config_hash_option(parser)
     add_param_options(parser)
 
 

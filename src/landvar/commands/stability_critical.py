@@ -22,9 +22,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--discrete", nargs="+", required=True, help="files of landvar stability-discrete"
     )
-    parser.add_argument(
-        "--config-sha256", default=None, help="hash of the pipeline config entries of this run"
-    )
+    inputs.add_config_hash_option(parser)
 
 
 def run(args: argparse.Namespace) -> int:

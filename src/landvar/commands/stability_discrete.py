@@ -86,9 +86,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--D", type=float, default=0.005, help="diffusivity [m²/yr]")
     parser.add_argument("--U", type=float, default=0.01, help="uplift rate [m/yr]")
-    parser.add_argument(
-        "--config-sha256", default=None, help="hash of the pipeline config entries of this run"
-    )
+    inputs.add_config_hash_option(parser)
 
 
 def _check(args: argparse.Namespace) -> None:

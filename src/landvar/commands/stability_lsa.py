@@ -50,9 +50,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         default=inputs.default_of(critical_ci, "bracket"),
         help="CI interval searched for CI_cr (the rate must change sign over it)",
     )
-    parser.add_argument(
-        "--config-sha256", default=None, help="hash of the pipeline config entries of this run"
-    )
+    inputs.add_config_hash_option(parser)
 
 
 def _check(args: argparse.Namespace) -> None:
