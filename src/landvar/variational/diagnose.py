@@ -269,29 +269,14 @@ def diagnose_steady_state(
         res = k0_functionals(h, g, dx, D, U, eps=K0_STEPS)
         # along g = h_ss itself the paper's functional is minimised at ε = −2, i.e. by −h_ss
         own = k0_functionals(h, h, dx, D, U, eps=K0_SELF_STEPS)
+        # the functional's table along g (k0_*) and along h_ss itself (k0_self_*)
+        along = ("eps", "J_paper", "J_corrected", "argmin_paper", "argmin_corrected")
+        out.update({f"k0_self_{key}": own[key] for key in along + ("min_paper", "min_corrected")})
+        more = ("dJ_paper", "dJ_corrected", "rel_min_corrected", "min_paper", "min_corrected")
+        out.update({f"k0_{key}": res[key] for key in along + more + ("d2J",)})
         out.update(
-            k0_self_eps=own["eps"],
-            k0_self_J_paper=own["J_paper"],
-            k0_self_J_corrected=own["J_corrected"],
-            k0_self_argmin_paper=own["argmin_paper"],
-            k0_self_argmin_corrected=own["argmin_corrected"],
-            k0_self_min_paper=own["min_paper"],
-            k0_self_min_corrected=own["min_corrected"],
-        )
-        out.update(
-            k0_eps=res["eps"],
-            k0_J_paper=res["J_paper"],
-            k0_J_corrected=res["J_corrected"],
-            k0_argmin_paper=res["argmin_paper"],
-            k0_argmin_corrected=res["argmin_corrected"],
-            k0_dJ_paper=res["dJ_paper"],
-            k0_dJ_corrected=res["dJ_corrected"],
-            k0_rel_min_corrected=res["rel_min_corrected"],
-            k0_min_paper=res["min_paper"],
-            k0_min_corrected=res["min_corrected"],
             k0_J0_paper=res["value_paper_at_0"],
             k0_J0_corrected=res["value_corrected_at_0"],
-            k0_d2J=res["d2J"],
             int_h=res["int_h"],
             mean_h_trapezoid=float(np.sum(h) / ((ny - 1) * (nx - 1))),
             mean_h_interior=float(np.mean(interior(h))),
