@@ -198,13 +198,11 @@ def _max_abs(runs, key) -> float:
     return float(v.max()) if v.size else math.nan
 
 
-def measure_identity_d0(diags: Diagnostics, claim: Claim) -> Measurement:
-    runs = [d for d in _lem(diags) if _d0(d) and np.isfinite(_num(d, "residual_d0_grid"))]
-    if not runs:
-        return _none("no D = 0 steady states")
-    res = _max_abs(runs, "residual_d0_grid")
-    cont = _max_abs(runs, "residual_d0")
-    worst = res
+def _identity(runs, claim: Claim, grid_key: str, continuum_key: str, note: str) -> Measurement:
+    """An exact grid identity judged by its worst relative residual over ``runs``, with the
+    continuum form's residual (``{cont}`` in ``note``) reported beside it."""
+    worst = _max_abs(runs, grid_key)
+    cont = _max_abs(runs, continuum_key)
     return Measurement(
         worst,
         None,
@@ -212,9 +210,19 @@ def measure_identity_d0(diags: Diagnostics, claim: Claim) -> Measurement:
         worst <= claim.tolerance,
         None,
         f"max |rel. residual| {_e(worst)} over {len(runs)} run(s)",
-        f"continuum trapezoid form with the D∞ a and no link factor: |residual| up to "
-        f"{_g(cont)} (discretisation, not a failure of the identity)",
+        note.format(cont=_g(cont)),
     )
+
+
+def measure_identity_d0(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [d for d in _lem(diags) if _d0(d) and np.isfinite(_num(d, "residual_d0_grid"))]
+    if not runs:
+        return _none("no D = 0 steady states")
+    return _identity(
+        runs, claim, "residual_d0_grid", "residual_d0",
+        "continuum trapezoid form with the D∞ a and no link factor: |residual| up to {cont} "
+        "(discretisation, not a failure of the identity)",
+    )  # fmt: skip
 
 
 def measure_ocn_energy(diags: Diagnostics, claim: Claim) -> Measurement:
@@ -287,18 +295,10 @@ def measure_identity_dh(diags: Diagnostics, claim: Claim) -> Measurement:
     runs = [d for d in _lem(diags) if _diffusive(d) and np.isfinite(_num(d, "residual_grid"))]
     if not runs:
         return _none("no steady states with K > 0 and D > 0")
-    res = _max_abs(runs, "residual_grid")
-    cont = _max_abs(runs, "residual_dh")
-    worst = res
-    return Measurement(
-        worst,
-        None,
-        len(runs),
-        worst <= claim.tolerance,
-        None,
-        f"max |rel. residual| {_e(worst)} over {len(runs)} run(s)",
-        f"continuum trapezoid form with the D∞ a (no F): |residual| up to {_g(cont)}",
-    )
+    return _identity(
+        runs, claim, "residual_grid", "residual_dh",
+        "continuum trapezoid form with the D∞ a (no F): |residual| up to {cont}",
+    )  # fmt: skip
 
 
 def measure_identity_boundary(diags: Diagnostics, claim: Claim) -> Measurement:
