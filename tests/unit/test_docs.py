@@ -27,7 +27,7 @@ def test_every_path_named_exists(doc):
         ("the OCN move", "src/landvar/ocn/_kernels.py", "_evaluate"),
         ("the reference move", "src/landvar/graph.py", "reroute_deltas"),
         ("the PTC step", "src/landvar/lem/solver.py", "_step"),
-        ("a claim's verdict", "src/landvar/variational/claims.py", "verdict"),
+        ("a claim's verdict", "src/landvar/variational/claims/model.py", "verdict"),
     ],
 )
 def test_architecture_says_where_things_live(what, path, name):

@@ -460,7 +460,7 @@ def test_markdown_and_records():
 def test_measure_functions_are_in_module():
     # every registry entry's measure lives in the claims module (no lambdas hiding values)
     for c in REGISTRY:
-        assert c.measure.__module__ == cl.__name__
+        assert c.measure.__module__.startswith(cl.__name__ + ".")
 
 
 def test_negligible_diffusion_is_measured_not_a_ci_threshold():

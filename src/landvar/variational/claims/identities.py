@@ -1,0 +1,170 @@
+"""Measures of the exact identities: ∫h against the objective, the OCN energy, m = 1, K = 0."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from landvar.variational.claims.model import (
+    Claim,
+    Diagnostics,
+    Measurement,
+)
+from landvar.variational.claims.select import (
+    _d0,
+    _diffusive,
+    _e,
+    _g,
+    _lem,
+    _max_abs,
+    _none,
+    _num,
+)
+
+
+def _identity(runs, claim: Claim, grid_key: str, continuum_key: str, note: str) -> Measurement:
+    """An exact grid identity judged by its worst relative residual over ``runs``, with the
+    continuum form's residual (``{cont}`` in ``note``) reported beside it."""
+    worst = _max_abs(runs, grid_key)
+    cont = _max_abs(runs, continuum_key)
+    return Measurement(
+        worst,
+        None,
+        len(runs),
+        worst <= claim.tolerance,
+        None,
+        f"max |rel. residual| {_e(worst)} over {len(runs)} run(s)",
+        note.format(cont=_g(cont)),
+    )
+
+
+def measure_identity_d0(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [d for d in _lem(diags) if _d0(d) and np.isfinite(_num(d, "residual_d0_grid"))]
+    if not runs:
+        return _none("no D = 0 steady states")
+    return _identity(
+        runs, claim, "residual_d0_grid", "residual_d0",
+        "continuum trapezoid form with the D∞ a and no link factor: |residual| up to {cont} "
+        "(discretisation, not a failure of the identity)",
+    )  # fmt: skip
+
+
+def measure_ocn_energy(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [d for d in _lem(diags) if _d0(d) and np.isfinite(_num(d, "ocn_energy_ratio"))]
+    if not runs:
+        return _none("no D = 0 steady states")
+    ratio = np.array([_num(d, "ocn_energy_ratio") for d in runs])
+    dev = float(np.max(np.abs(ratio - 1.0)))
+    grid = _max_abs(runs, "residual_d0_grid")
+    return Measurement(
+        float(ratio.mean()),
+        float(ratio.std()),
+        len(runs),
+        dev <= claim.tolerance,
+        bool(grid <= claim.corrected_tolerance),
+        f"Σh / ((U/K) dx² Σ a^(1−m)) = {_g(ratio.mean())} ± {_g(ratio.std())} "
+        f"(range {_g(ratio.min())}–{_g(ratio.max())}, {len(runs)} run(s))",
+        f"with the link factor F the grid identity holds to {_e(grid)}",
+    )
+
+
+def measure_m1_invariance(diags: Diagnostics, claim: Claim) -> Measurement:
+    """Judged on every run's value, not on the spread alone: "the same mean elevation U/K"
+    needs K·mean(h)/U = 1 on each network (which bounds the spread too)."""
+    runs = [
+        d
+        for d in _lem(diags)
+        if _d0(d) and _num(d, "m") == 1.0 and np.isfinite(_num(d, "mean_h_interior"))
+    ]
+    groups: dict[tuple[int, int], list] = {}
+    for d in runs:
+        groups.setdefault((int(_num(d, "ny")), int(_num(d, "nx"))), []).append(d)
+    groups = {k: v for k, v in groups.items() if len(v) >= 2}
+    if not groups:
+        return _none("fewer than 2 m = 1, D = 0 steady states on one grid")
+    spreads, f_spreads, values, grid_dev = [], [], [], []
+    for group in groups.values():
+        r = np.array([_num(d, "K") * _num(d, "mean_h_interior") / _num(d, "U") for d in group])
+        f = np.array([_num(d, "mean_F") for d in group])
+        spreads.append(float((r.max() - r.min()) / r.mean()))
+        f_spreads.append(float((f.max() - f.min()) / f.mean()))
+        values.extend(r)
+        grid_dev.append(float(np.max(np.abs(r / f - 1.0))))
+    vals = np.array(values)
+    off = float(np.max(np.abs(vals - 1.0)))
+    spread = max(spreads)
+    n = vals.size
+    trap = np.array(
+        [
+            _num(d, "K") * _num(d, "mean_h_trapezoid") / _num(d, "U")
+            for g in groups.values()
+            for d in g
+        ]
+    )
+    return Measurement(
+        off,
+        spread,
+        n,
+        off <= claim.tolerance,
+        bool(max(grid_dev) <= claim.corrected_tolerance),
+        f"K·mean(h)/U = {_g(vals.mean())} ± {_g(vals.std())} ({n} runs): max |K·mean(h)/U − 1| "
+        f"= {_e(off)}; spread (max−min)/mean over networks {_e(spread)}",
+        f"interior-node means; trapezoid (continuum) means give {_g(trap.mean())}. "
+        f"The spread of the link factor mean(F) over the same networks is {_e(max(f_spreads))}; "
+        f"K·mean(h)/(U·mean F) − 1 up to {_e(max(grid_dev))}",
+    )
+
+
+def measure_identity_dh(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [d for d in _lem(diags) if _diffusive(d) and np.isfinite(_num(d, "residual_grid"))]
+    if not runs:
+        return _none("no steady states with K > 0 and D > 0")
+    return _identity(
+        runs, claim, "residual_grid", "residual_dh",
+        "continuum trapezoid form with the D∞ a (no F): |residual| up to {cont}",
+    )  # fmt: skip
+
+
+def measure_identity_boundary(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [d for d in _lem(diags) if _diffusive(d) and np.isfinite(_num(d, "boundary_mismatch"))]
+    if not runs:
+        return _none("no steady states with K > 0 and D > 0")
+    mis = np.array([_num(d, "boundary_mismatch") for d in runs])
+    k = int(np.argmax(mis))
+    gap = _max_abs(runs, "residual_boundary_grid")
+    dh = _max_abs(runs, "residual_grid")
+    jg = _max_abs(runs, "residual_functional_G")
+    return Measurement(
+        float(mis[k]),
+        float(mis.std()),
+        len(runs),
+        bool(mis.max() <= claim.tolerance),
+        bool(dh <= claim.corrected_tolerance),
+        f"|(D/K)∮a^(1−m)∂h/∂n − (D/K)∫a^(1−m)Δh| / max(both) up to {_g(float(mis[k]))} "
+        f"(CI = {_g(_num(runs[k], 'ci'))}, m = {_g(_num(runs[k], 'm'))}; {len(runs)} run(s)); "
+        f"so ∫h misses the boundary form by up to {_g(gap)} of ∫h",
+        f"Δh form holds to {_e(dh)}; the boundary form equals J_G = ∫h − (D/K)∫hΔa^(1−m) with "
+        f"∫hΔa^(1−m) summed by parts (|residual| ≤ {_g(jg)}, the continuum Δh form's "
+        "discretisation error)",
+    )
+
+
+def measure_k0(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = [
+        d for d in _lem(diags) if _num(d, "K") == 0.0 and np.isfinite(_num(d, "k0_argmin_paper"))
+    ]
+    if not runs:
+        return _none("no K = 0 steady states")
+    paper = _max_abs(runs, "k0_argmin_paper")
+    corr = _max_abs(runs, "k0_argmin_corrected")
+    rmin = _max_abs(runs, "k0_rel_min_corrected")
+    p_min = float(np.min(np.abs([_num(d, "k0_argmin_paper") for d in runs])))
+    return Measurement(
+        p_min,
+        None,
+        len(runs),
+        bool(paper <= claim.tolerance),
+        bool(corr <= claim.corrected_tolerance and rmin <= claim.corrected_tolerance),
+        f"line minimiser of ∫h + D/(2U)|∇h|² along h_ss + εg: |ε*| ≥ {_g(p_min)} "
+        f"({len(runs)} run(s))",
+        f"corrected ∫D/(2U)|∇h|² − h: |ε*| ≤ {_e(corr)}, minimum = −½∫h_ss to {_e(rmin)}",
+    )

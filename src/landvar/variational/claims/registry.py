@@ -1,0 +1,377 @@
+"""The registry: every claim of the paper the table checks, and :func:`evaluate`."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+
+from landvar.variational.claims.identities import (
+    measure_identity_boundary,
+    measure_identity_d0,
+    measure_identity_dh,
+    measure_k0,
+    measure_m1_invariance,
+    measure_ocn_energy,
+)
+from landvar.variational.claims.model import (
+    Claim,
+    Diagnostics,
+    Row,
+)
+from landvar.variational.claims.networks import measure_beta, measure_similarity
+from landvar.variational.claims.profiles import (
+    measure_channelization,
+    measure_fig6,
+    measure_fig6_relief,
+)
+from landvar.variational.claims.select import (
+    _D0_ONLY,
+    _NEGL,
+    _NEGL_SET,
+    MIN_FIT_DECADES,
+)
+from landvar.variational.claims.stability import (
+    measure_ci_critical_m1,
+    measure_ci_critical_trend,
+    measure_stability,
+)
+from landvar.variational.claims.variations import (
+    measure_dual,
+    measure_j2_critical,
+    measure_m1_saddle,
+    measure_sv_along,
+    measure_sv_general,
+)
+
+REGISTRY: tuple[Claim, ...] = (
+    Claim(
+        id="identity-d0",
+        where="§4.3 and App. A (eqs. functional_D0_C_a, int_flov_3, OCN_D0)",
+        statement="At a D = 0 steady state ∫h = (U/K)∫a^(1−m).",
+        paper_value="equality",
+        method=f"{_D0_ONLY}: exact D∞ grid form Σcell_area·h = (U/K)dx²Σa^(1−m)F (notes §3), "
+        "relative residual; the continuum trapezoid form is reported alongside",
+        tolerance=1e-5,
+        tolerance_text="|residual| ≤ 1e-5 (the grid form's residual is −(dx²/K)ΣFa^(1−m)R/Σh, "
+        "i.e. of the order of the LEM's steady-state tolerance max|R|/U ≤ 1e-6)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_identity_d0,
+    ),
+    Claim(
+        id="ocn-energy-elevation",
+        where="§3 (eq. OCN_obj and the sentence after it)",
+        statement="The OCN energy Σ A_i^γ (γ = 1 − m) is proportional to the mean elevation of "
+        "the discretised domain.",
+        paper_value="Σh ∝ ΣA^γ",
+        method=f"{_D0_ONLY}: ratio Σcell_area·h / ((U/K)dx²Σa^(1−m)) (no link factor)",
+        tolerance=1e-3,
+        tolerance_text="|ratio − 1| ≤ 1e-3 (100× the grid identity's tolerance; link-length "
+        "effects are O(0.1))",
+        corrected_statement="Σcell_area·h = (U/K)dx²Σa^(1−m)F with the link factor "
+        "F = cos r + (4r/π) sin r ∈ [1, √2] (notes §3–4)",
+        corrected_tolerance=1e-5,
+        measure=measure_ocn_energy,
+    ),
+    Claim(
+        id="m1-invariance",
+        where="§4.3 (after eq. min_condition_D0)",
+        statement="For m = 1 (D = 0) all steady states have the same mean elevation U/K, "
+        "whatever their network.",
+        paper_value="K·mean(h)/U = 1 for every network",
+        method="m = 1, D = 0 steady states on one grid with different seeds: K·mean(h)/U of "
+        "each (interior-node means), judged by its largest distance from 1; the spread "
+        "(max−min)/mean over networks is reported beside it",
+        tolerance=1e-3,
+        tolerance_text="|K·mean(h)/U − 1| ≤ 1e-3 for every run (1000× the solver tolerance; "
+        "the link factor alone moves it by O(0.1))",
+        corrected_statement="on the D∞ grid K·mean(h)/U = mean(F) exactly, which depends on the "
+        "network through the flow directions (notes §5)",
+        corrected_tolerance=1e-5,
+        measure=measure_m1_invariance,
+    ),
+    Claim(
+        id="identity-general-dh",
+        where="§6 and App. B (eqs. functional_G_C_1 with int_flov_3)",
+        statement="At a steady state with D > 0, ∫h = (U/K)∫a^(1−m) + (D/K)∫a^(1−m)Δh.",
+        paper_value="equality",
+        method="steady states with K > 0, D > 0: exact D∞ grid form "
+        "Σcell_area·h = (dx²/K)ΣFa^(1−m)(U + DΔ₅h), relative residual",
+        tolerance=1e-5,
+        tolerance_text="|residual| ≤ 1e-5 (of the order of the steady-state tolerance)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_identity_dh,
+    ),
+    Claim(
+        id="identity-general-boundary",
+        where="§6 (eqs. functional_G, functional_G_C_2)",
+        statement="At a steady state the objective is (U/K)∫a^(1−m) + (D/K)∮a^(1−m)∂h/∂n: the "
+        "D = 0 objective plus a boundary flux in place of the interior diffusion term.",
+        paper_value="(D/K)∮a^(1−m)∂h/∂n = (D/K)∫a^(1−m)Δh",
+        method="steady states with K > 0, D > 0: mismatch |B − D_F| / max(|B|, |D_F|) of the "
+        "boundary flux B (edge-node a, second-order one-sided derivative) and the exact grid "
+        "diffusion term D_F = (D dx²/K)ΣFa^(1−m)Δ₅h",
+        tolerance=0.1,
+        tolerance_text="mismatch ≤ 0.1 (covers the O(dx) error of the edge-node a and the "
+        "boundary derivative, ≤ 1 % on 100-node stripes; the stripe's analytic mismatch is "
+        "0.6–1.8 for m = 0.5 and 1.5, CI = 10…1e4)",
+        corrected_statement="∫h = (U/K)∫a^(1−m) + (D/K)∫a^(1−m)Δh (notes §5); the boundary "
+        "form equals J_G = ∫h − (D/K)∫hΔa^(1−m) only with ∫hΔa^(1−m) summed by parts — "
+        "pointwise it diverges at divides (notes §6.3)",
+        corrected_tolerance=1e-5,
+        measure=measure_identity_boundary,
+    ),
+    Claim(
+        id="second-variation-along",
+        where="§4.3 (eqs. 2nd_var_D0, min_condition_D0)",
+        statement="δ²J2 has the sign of (1 − m): minima for 0 < m < 1, maxima for m > 1 — "
+        "checked for variations along the flow (∇g ∥ ∇h), where the paper's formula is exact.",
+        paper_value="sign(δ²J2) = sign(1 − m)",
+        method=f"{_NEGL}: FD curvature d²J2[h + εg]/dε² (Richardson) for g = φ_j(h), j = 1…4 "
+        "(algebraic: the sign along ∇h holds on any surface, so it does not show that steady "
+        "states are extrema)",
+        tolerance=0.0,
+        tolerance_text="every variation (a sign claim has no slack)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_sv_along,
+    ),
+    Claim(
+        id="j2-critical-point",
+        where="§4.3 (eqs. functional_D0_C_DZ, 2nd_var_D0: 'the second variation at the "
+        "critical points')",
+        statement="Steady states are critical points of J2[h] = (U/K)^(1/m)∫|∇h|^((m−1)/m), so "
+        "the sign of δ²J2 classifies them as minima or maxima.",
+        paper_value="δJ2 = 0 at steady states",
+        method=f"{_NEGL}: exact first variation δJ2[g] of the discrete J2 for the along-flow and "
+        "random variations, against the quadratic term: 2|δJ2| / (|δ²J2| ε_s) with ε_s the step "
+        "at which a cell gradient of h + εg can first vanish",
+        tolerance=0.01,
+        tolerance_text="≤ 0.01 for every variation (the curvature decides the extremum over a "
+        "step only if the linear term is negligible there; at a critical point it is of the "
+        "order of the steady-state residual, ~1e-6)",
+        corrected_statement="At a D = 0 steady state δJ2[g] = p∫g, p = (m−1)/m (from "
+        "∇·(a ŝ) = 1): steady states are critical points of J2 − p∫h, whose second variation is "
+        "δ²J2 — the paper's curvature analysis applies to that functional",
+        corrected_tolerance=0.1,
+        measure=measure_j2_critical,
+    ),
+    Claim(
+        id="second-variation-general",
+        where="§4.3 (eq. min_condition_D0: 'positive definite for any non-zero variation g')",
+        statement="δ²J2 = ((1−m)/m²)(U/K)^(1/m)∫|∇g|²|∇h|^(−(m+1)/m) has the sign of (1 − m) for "
+        "every variation g.",
+        paper_value="definite, sign(1 − m)",
+        method=f"{_NEGL}: spectrum of the full second variation on the smoothest sine modes "
+        "(Rayleigh–Ritz) and the FD curvature of seeded random smooth modes",
+        tolerance=0.0,
+        tolerance_text="no eigenvalue and no random mode of the wrong sign",
+        corrected_statement="δ²J2 = (U/K)^(1/m)∫|∇h|^(p−2)[p(p−1)(∇g·n̂)² + p|∇g_⊥|²], "
+        "p = (m−1)/m: the sign of (1 − m) holds along the flow only; cross-flow variations have "
+        "the opposite sign, so in 2-D the critical points are saddles (notes §6.1)",
+        corrected_tolerance=0.0,
+        measure=measure_sv_general,
+    ),
+    Claim(
+        id="dual-extremum",
+        where="§4.2, §5 (eq. OCN_D0 with the second variation)",
+        statement="Steady-state networks are local minima of ∫a^(1−m) for m < 1 and local "
+        "maxima for m > 1.",
+        paper_value="fraction of increasing reroutes ≈ 1 (m < 1), ≈ 0 (m > 1)",
+        method=f"{_NEGL}: D8 steepest-descent network of the steady state; 2000 seeded "
+        "single-link reroutes (loop-free, no crossing diagonals); fraction of the non-neutral "
+        "ones that increase ΣA^(1−m) (areas recomputed); the same for controls: a random "
+        "spanning forest, a noisy-pyramid network and the other m's steady networks",
+        tolerance=0.05,
+        tolerance_text="|fraction − target| ≤ 0.05 ('≈'); conclusive only where the steady "
+        "networks differ from every control by more than 0.05",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_dual,
+    ),
+    Claim(
+        id="m1-saddle",
+        where="Abstract, §4.3 (after eq. min_condition_D0), §7",
+        statement="At m = 1 the critical surfaces are saddle points of the D = 0 objective "
+        "(between the minima of m < 1 and the maxima of m > 1).",
+        paper_value="saddle",
+        method="m = 1 steady states with D = 0 or negligible diffusion: the dual test's seeded "
+        "single-link reroutes of the steepest-descent network; a saddle needs reroutes that "
+        "raise and reroutes that lower Σa^(1−m)",
+        tolerance=0.0,
+        tolerance_text="a saddle: some reroutes of each sign in every run",
+        corrected_statement="degenerate, not a saddle: Σa⁰ is the node count and J2 the "
+        "constant (U/K)·area, so every reroute and every variation is neutral",
+        corrected_tolerance=0.0,
+        measure=measure_m1_saddle,
+    ),
+    Claim(
+        id="k0-functional",
+        where="§6 and App. C (eqs. functional_K0, 1st_var_1_K0)",
+        statement="The K = 0 steady state D Δh + U = 0 is the minimiser of ∫h + D/(2U)|∇h|².",
+        paper_value="minimum at h_ss",
+        method="K = 0 steady states: line minimiser ε* of each functional along h_ss + εg "
+        "(g a seeded smooth mode, max|g| = max h_ss; both functionals exactly quadratic in ε)",
+        tolerance=1e-5,
+        tolerance_text="|ε*| ≤ 1e-5 (the corrected functional's ε* is bounded by the "
+        "steady-state residual, ~1e-6)",
+        corrected_statement="h_ss minimises ∫D/(2U)|∇h|² − h, minimum −½∫h_ss; the paper's "
+        "functional is minimised by −h_ss (sign slip in its integration by parts, notes §6.2)",
+        corrected_tolerance=1e-5,
+        measure=measure_k0,
+    ),
+    Claim(
+        id="beta-ocn",
+        where="§5 (Fig. 5a)",
+        statement="Greedy (feasible) OCNs with γ = 0.5 have P(a ≥ x) ~ x^(−β) with β ≈ 0.43.",
+        paper_value="β ≈ 0.43",
+        method="γ = 0.5 minimised OCNs on lattices whose fit range spans at least "
+        f"{MIN_FIT_DECADES:g} decades (Fig. 5's, not Fig. 3's 30 × 30): β by the fixed fit rule "
+        "of landvar.exceedance (interior nodes, range [2, min(nx, ny) − 2] cells, OLS on 20 "
+        "log-spaced points); mean ± std over seeds; the mean on other ranges beside it",
+        tolerance=0.035,
+        tolerance_text="|β − 0.43| ≤ 0.035 (half the gap to the near-global-optimum 0.5, so the "
+        "two regimes stay distinguishable)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_beta,
+    ),
+    Claim(
+        id="ocn-lem-similarity",
+        where="§5 (Fig. 5)",
+        statement="OCNs (minimised for m = 0.5, maximised for m = 1.5) and LEM steady states have "
+        "very similar power-law distributions of a at small a.",
+        paper_value="similar exponents",
+        method="per m: Δβ = mean β_LEM − mean β_OCN (same fit rule, runs whose fit range spans "
+        f"at least {MIN_FIT_DECADES:g} decades; LEM runs with {_NEGL_SET}); two-sample KS "
+        "distance on the common fit range as a secondary statistic",
+        tolerance=0.035,
+        tolerance_text="|Δβ| ≤ 0.035 (the resolution the paper needs to tell 0.43 from 0.5)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_similarity,
+    ),
+    Claim(
+        id="channelization-threshold",
+        where="§2 (Fig. 2)",
+        statement="Steady states are smooth and unchannelled at low CI and channelled above a "
+        "critical CI.",
+        paper_value="one transition per series (qualitative; the value, CI_cr ≈ 37 at m = 1, is "
+        "row ci-critical-m1)",
+        method="steady states with K, D > 0 grouped by m and grid: the largest specific "
+        "catchment area a over the distance l between the h = 0 edges, against CI",
+        tolerance=1.0,
+        tolerance_text="channelled if max a ≥ l: without converging flow a is at most the flow "
+        "path length, ≤ l/2 from a smooth divide to the nearest edge, so a ≥ l needs flow "
+        "concentrated at least 2-fold (a channel); one transition per series",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_channelization,
+    ),
+    Claim(
+        id="steady-states-stable",
+        where="§2, §6 (the steady states of Figs. 1, 2, 4–6)",
+        statement="The steady states shown are ones a landscape evolving by the model would "
+        "reach, i.e. linearly stable.",
+        paper_value="implied",
+        method="steady states with K, D > 0: eigenvalues of the Jacobian of the steady-state "
+        "residual including the dependence of the D∞ areas on h (facets frozen; "
+        "shift-invert Arnoldi), grouped by grid; σ_max = largest real part",
+        tolerance=0.0,
+        tolerance_text="σ_max < 0 for every steady state (no perturbation grows)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_stability,
+    ),
+    Claim(
+        id="ci-critical-m1",
+        where="§2 (from Bonetti et al. 2020)",
+        statement="On the infinite stripe the channelization threshold, from the linearisation "
+        "around the unchannelled solution, is CI_cr ≈ 37 for m = 1.",
+        paper_value="≈ 37",
+        method="continuum linear stability of the unchannelled stripe (landvar stability-lsa): "
+        "the CI where the growth rate of the fastest perturbation e^{ikx+σt} (max over k and "
+        "the two parities about the divide) crosses 0; Chebyshev collocation, checked with half "
+        "the points",
+        tolerance=0.5,
+        tolerance_text="|CI_cr − 37| ≤ 0.5 (the paper gives two significant figures)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_ci_critical_m1,
+    ),
+    Claim(
+        id="ci-critical-trend",
+        where="§2",
+        statement="Higher m values correspond to smaller CI_cr.",
+        paper_value="CI_cr decreasing in m",
+        method="CI_cr(m) of the discrete model (landvar stability-discrete: the LEM's D∞ scheme "
+        "on a stripe periodic in x, the CI where transients of small perturbations of the "
+        "unchannelled state start to grow) on the resolution run for the most m; the continuum "
+        "theory's CI_cr(m) when no discrete thresholds were run",
+        tolerance=0.0,
+        tolerance_text="CI_cr strictly decreasing from each m to the next",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_ci_critical_trend,
+    ),
+    Claim(
+        id="fig6-relief",
+        where="§6 (Fig. 6a)",
+        statement="On the long domain, higher CI gives a flatter mean elevation profile h̄: "
+        "lower relief.",
+        paper_value="relief falls with CI",
+        method="long-domain steady states: relief max(h̄) of the profile averaged over "
+        "100 < x < 600 m (mean over seeds), against CI",
+        tolerance=0.0,
+        tolerance_text="strictly decreasing with CI",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_fig6_relief,
+    ),
+    Claim(
+        id="fig6-flatter-profile",
+        where="§6 (Fig. 6a)",
+        statement="On the long domain, higher CI gives a more uniform (fuller) mean elevation "
+        "profile h̄.",
+        paper_value="fullness increases with CI",
+        method="long-domain steady states: fullness mean(h̄)/max(h̄) of the profile averaged "
+        "over 100 < x < 600 m, mean ± std over seeds, against CI; null: the 1-D unchannelled "
+        "profile's fullness at the same CI",
+        tolerance=0.0,
+        tolerance_text="each CI step raises the mean by more than twice the seed spread "
+        "(inconclusive with fewer than two seeds per CI)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_fig6,
+    ),
+)
+
+
+def evaluate(
+    diagnostics: Diagnostics,
+    registry: Sequence[Claim] = REGISTRY,
+    tolerances: Mapping[str, float] | None = None,
+) -> list[Row]:
+    """Measure every claim of ``registry`` on ``diagnostics``.
+
+    Parameters
+    ----------
+    diagnostics : sequence of dicts
+        Diagnostics of LEM steady states and OCNs (each with ``kind``).
+    registry : sequence of Claim
+        Claims to evaluate (default :data:`REGISTRY`).
+    tolerances : mapping, optional
+        Tolerance overrides by claim id (e.g. from the pipeline config).
+    """
+    tolerances = dict(tolerances or {})
+    known = {c.id for c in registry}
+    unknown = set(tolerances) - known
+    if unknown:
+        raise ValueError(f"tolerances for unknown claims: {sorted(unknown)}")
+    rows = []
+    for claim in registry:
+        if claim.id in tolerances:
+            claim = dataclasses.replace(claim, tolerance=float(tolerances[claim.id]))
+        rows.append(Row(claim, claim.measure(diagnostics, claim)))
+    return rows

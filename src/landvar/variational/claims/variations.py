@@ -1,0 +1,257 @@
+"""Measures of the variational signs: second variation, critical points, the dual test."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+import numpy as np
+
+from landvar.variational.claims.model import (
+    Claim,
+    Diagnostics,
+    Measurement,
+)
+from landvar.variational.claims.select import (
+    _NEGL_SET,
+    _arr,
+    _e,
+    _finite,
+    _g,
+    _lem,
+    _m_label,
+    _negligible_diffusion,
+    _none,
+    _num,
+    _ocn,
+)
+
+
+def _sv_runs(diags: Diagnostics) -> list[Mapping[str, object]]:
+    return [
+        d
+        for d in _lem(diags)
+        if _negligible_diffusion(d) and _num(d, "m") != 1.0 and _arr(d, "sv_along_fd").size
+    ]
+
+
+def _sign_counts(runs, key):
+    good = total = 0
+    for d in runs:
+        v = _finite(_arr(d, key))
+        s = np.sign(1.0 - _num(d, "m"))
+        good += int(np.sum(np.sign(v) == s))
+        total += v.size
+    return good, total
+
+
+def _fd_agreement(runs):
+    worst = 0.0
+    for d in runs:
+        for tag in ("along", "random"):
+            fd, full = _arr(d, f"sv_{tag}_fd"), _arr(d, f"sv_{tag}_full")
+            if fd.size and full.size:
+                worst = max(worst, float(np.max(np.abs(fd - full) / np.abs(full))))
+    return worst
+
+
+def measure_sv_along(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = _sv_runs(diags)
+    if not runs:
+        return _none(f"no m ≠ 1 steady states with {_NEGL_SET}")
+    good, total = _sign_counts(runs, "sv_along_fd")
+    frac = good / total if total else math.nan
+    paper_dev = max(
+        float(np.max(np.abs(_arr(d, "sv_along_paper") / _arr(d, "sv_along_full") - 1.0)))
+        for d in runs
+    )
+    cross = np.concatenate([_arr(d, "sv_along_cross_fraction") for d in runs])
+    cross_txt = f"{_g(cross.min())}–{_g(cross.max())}" if cross.size else "n/a"
+    return Measurement(
+        frac,
+        None,
+        len(runs),
+        bool(frac >= 1.0 - claim.tolerance),
+        None,
+        f"{good}/{total} along-flow variations (g = φ(h)) have the sign of 1 − m "
+        f"({len(runs)} run(s))",
+        "an algebraic check, not evidence that steady states are extrema: along ∇h the "
+        "curvature of |∇h|^p is p(p − 1)|∇h|^(p−2)(∂g/∂n)², with the sign of 1 − m on any "
+        "surface, steady or not. "
+        f"FD curvature vs full analytic formula: max rel. diff {_e(_fd_agreement(runs))}; "
+        f"paper's eq. 2nd_var_D0 vs full, along-flow: max rel. diff {_e(paper_dev)} — on the "
+        f"lattice φ(h) is along the flow only up to a cross-flow fraction {cross_txt} of its "
+        "weighted gradient (cell gradients of a rough surface), which the paper's formula "
+        "mis-weights",
+    )
+
+
+def measure_sv_general(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = _sv_runs(diags)
+    if not runs:
+        return _none(f"no m ≠ 1 steady states with {_NEGL_SET}")
+    indefinite = 0
+    ratios = []
+    for d in runs:
+        lam = _finite(_arr(d, "sv_eigenvalues"))
+        s = np.sign(1.0 - _num(d, "m"))
+        if lam.size and np.any(np.sign(lam) != s):
+            indefinite += 1
+        if lam.size:
+            ratios.append(f"{_g(lam.min())}…{_g(lam.max())}")
+    good, total = _sign_counts(runs, "sv_random_fd")
+    along_good, along_total = _sign_counts(runs, "sv_along_fd")
+    paper_dev = [
+        float(np.median(np.abs(_arr(d, "sv_random_paper") / _arr(d, "sv_random_full") - 1.0)))
+        for d in runs
+        if _arr(d, "sv_random_full").size
+    ]
+    holds = indefinite == 0 and good == total
+    wrong = 1.0 - good / total if total else math.nan
+    return Measurement(
+        wrong,
+        None,
+        len(runs),
+        bool(holds) if claim.tolerance == 0.0 else bool(wrong <= claim.tolerance),
+        bool(along_total and along_good == along_total),
+        f"smooth-mode spectrum has both signs in {indefinite}/{len(runs)} run(s); "
+        f"{total - good}/{total} random smooth modes have the sign of m − 1",
+        f"spectra (λ min…max [m]): {', '.join(ratios)}; paper's formula vs full on random modes: "
+        f"median rel. diff {_g(float(np.median(paper_dev))) if paper_dev else 'n/a'}",
+    )
+
+
+def measure_j2_critical(diags: Diagnostics, claim: Claim) -> Measurement:
+    runs = _sv_runs(diags)
+    linear, deviation = [], []
+    for d in runs:
+        for tag in ("along", "random"):
+            first, fd = _arr(d, f"sv_{tag}_first"), _arr(d, f"sv_{tag}_fd")
+            scale, d0 = _arr(d, f"sv_{tag}_step_scale"), _arr(d, f"sv_{tag}_first_d0")
+            if not (first.size and first.size == fd.size == scale.size == d0.size):
+                continue
+            # linear over quadratic term of J2[h + εg] − J2[h] at the step scale ε_s
+            linear.append(2.0 * np.abs(first) / (np.abs(fd) * scale))
+            if tag == "along":  # g = φ(h): ∫g is far from 0, so p∫g is a usable reference
+                deviation.append(np.abs(first - d0) / np.abs(d0))
+    if not linear:
+        return _none(f"no m ≠ 1 steady states with {_NEGL_SET} and first variations")
+    ratio = _finite(np.concatenate(linear))
+    dev = _finite(np.concatenate(deviation)) if deviation else np.empty(0)
+    med_dev = float(np.median(dev)) if dev.size else math.nan
+    return Measurement(
+        float(np.median(ratio)),
+        None,
+        len(runs),
+        bool(ratio.max() <= claim.tolerance),
+        bool(dev.size and med_dev <= claim.corrected_tolerance),
+        f"|linear / quadratic term| of J2[h + εg] − J2[h] at the step scale: median "
+        f"{_g(float(np.median(ratio)))}, range {_g(ratio.min())}–{_g(ratio.max())} over "
+        f"{ratio.size} variations ({len(runs)} run(s)): δJ2 ≠ 0",
+        f"δJ2 against p∫g (p = (m−1)/m) for g = φ(h): median |δJ2 − p∫g|/|p∫g| = {_g(med_dev)} "
+        "on the grid (J2 uses cell gradients, the steady state the D∞ facet slope, which "
+        "differ on rough surfaces); on the closed-form disc a = r/2 δJ2 = p∫g holds to 5e-8 "
+        "(tests/unit/test_variational_sv_lines.py)",
+    )
+
+
+def measure_dual(diags: Diagnostics, claim: Claim) -> Measurement:
+    """Fraction of energy-increasing reroutes per m, against its target (1 for m < 1, 0 for
+    m > 1) and against controls that are not steady states of that m: a random spanning forest
+    and a noisy-pyramid network of the same grid (scored under m), and the steady networks of
+    the paper's other m scored under this m (their ``dual_cross_*``). The measurement is
+    conclusive at an m only if the steady networks' mean differs from every control's by more
+    than the tolerance; the verdict is contradicted if a conclusive m misses its target,
+    reproduced if every m hits it conclusively, else inconclusive."""
+    runs = [
+        d
+        for d in _lem(diags)
+        if _negligible_diffusion(d)
+        and _num(d, "m") != 1.0
+        and np.isfinite(_num(d, "dual_frac_increase_nonneutral"))
+    ]
+    if not runs:
+        return _none(f"no m ≠ 1 steady states with {_NEGL_SET}")
+    by_m: dict[float, list] = {}
+    for d in runs:
+        by_m.setdefault(_num(d, "m"), []).append(d)
+    parts, controls_text, worst = [], [], 0.0
+    hits, misses_resolved, unresolved = True, False, False
+    for m, group in sorted(by_m.items()):
+        fr = np.array([_num(d, "dual_frac_increase_nonneutral") for d in group])
+        target = 1.0 if m < 1 else 0.0
+        miss = float(np.max(np.abs(fr - target)))
+        worst = max(worst, miss)
+        controls = {
+            "random forest": [_num(d, "dual_null_random_frac_increase_nonneutral") for d in group],
+            "noisy pyramid": [_num(d, "dual_null_pyramid_frac_increase_nonneutral") for d in group],
+            f"m = {_g(2.0 - m)} steady networks": [
+                _num(d, "dual_cross_frac_increase_nonneutral") for d in by_m.get(2.0 - m, [])
+            ],
+        }
+        controls = {k: _finite(v) for k, v in controls.items()}
+        controls = {k: v for k, v in controls.items() if v.size}
+        # the steady networks' mean must stand apart from every control's
+        gap = min((abs(float(v.mean()) - float(fr.mean())) for v in controls.values()), default=0.0)
+        separated = bool(controls) and gap > claim.tolerance
+        hit = miss <= claim.tolerance
+        hits &= hit
+        misses_resolved |= separated and not hit
+        unresolved |= not separated
+        parts.append(f"{_m_label(m)}: {_g(fr.mean())} ± {_g(fr.std())} (n = {fr.size})")
+        controls_text.append(
+            f"{_m_label(m)}: "
+            + ", ".join(f"{k} {_g(float(v.mean()))}" for k, v in controls.items())
+            + f" ({'separated' if separated else 'not separated'} from the steady networks)"
+        )
+    conclusive = misses_resolved or (hits and not unresolved)
+    ocn = [
+        f"{_m_label(_num(d, 'm'))} {d.get('sense')}: {_g(_num(d, 'dual_frac_increase_nonneutral'))}"
+        for d in _ocn(diags)
+        if np.isfinite(_num(d, "dual_frac_increase_nonneutral"))
+    ]
+    return Measurement(
+        worst,
+        None,
+        len(runs),
+        hits,
+        None,
+        "fraction of reroutes increasing Σa^(1−m): " + "; ".join(parts),
+        "controls (same test, networks that are not steady states of that m): "
+        + "; ".join(controls_text)
+        + ("; OCN networks: " + "; ".join(ocn) if ocn else ""),
+        conclusive,
+    )
+
+
+def measure_m1_saddle(diags: Diagnostics, claim: Claim) -> Measurement:
+    """m = 1: are the steady states saddles (reroutes of both signs) or degenerate (none)?"""
+    runs = [
+        d
+        for d in _lem(diags)
+        if _negligible_diffusion(d)
+        and _num(d, "m") == 1.0
+        and _num(d, "dual_n_valid") > 0
+        and np.isfinite(_num(d, "dual_frac_increase"))
+    ]
+    if not runs:
+        return _none(f"no m = 1 steady states with {_NEGL_SET} and a dual test")
+    up = np.array([_num(d, "dual_frac_increase") for d in runs])
+    down = np.array([_num(d, "dual_frac_decrease") for d in runs])
+    moves = int(sum(_num(d, "dual_n_valid") for d in runs))
+    neutral = 1.0 - float(np.mean(up + down))
+    both_signs = bool(np.all(up > claim.tolerance) and np.all(down > claim.tolerance))
+    degenerate = bool(np.all(up == 0.0) and np.all(down == 0.0))
+    return Measurement(
+        neutral,
+        None,
+        len(runs),
+        both_signs,
+        degenerate,
+        f"{_g(100.0 * neutral)} % of {moves} single-link reroutes leave Σa^(1−m) = Σa⁰ unchanged "
+        f"({len(runs)} run(s)); increasing up to {_g(float(up.max()))}, decreasing up to "
+        f"{_g(float(down.max()))}",
+        "p = (m − 1)/m = 0, so J2 = (U/K)·area and δ²J2 ≡ 0 for every g: no direction of "
+        "either curvature. On the D∞ grid Σh = (U/K)dx²ΣF still differs between networks "
+        "through the link factor F (row m1-invariance), which a reroute of Σa⁰ does not see",
+    )
