@@ -76,6 +76,7 @@ def test_registry_covers_issue_claims():
         "m1-saddle",
         "fig6-flatter-profile",
         "steady-states-stable",
+        "spanning-trees-local-minima",
     }
     assert len(ids) == len(REGISTRY)
     for c in REGISTRY:
@@ -502,3 +503,23 @@ def test_m1_saddle_or_degenerate():
     # m ≠ 1 and runs with diffusion are not used
     assert verdict_of("m1-saddle", [run(0.0, 0.0, m=0.5)]).verdict == NOT_MEASURED
     assert verdict_of("m1-saddle", [run(0.0, 0.0, D=0.005, ci=100.0)]).verdict == NOT_MEASURED
+
+
+def test_spanning_trees_local_minima():
+    def run(frac, m=0.5, seed=0, ny=101):
+        return lem(m=m, seed=seed, ny=ny, dual_null_random_frac_increase_nonneutral=frac)
+
+    # one forest per (grid, seed, m): the runs that share it count once
+    row = verdict_of("spanning-trees-local-minima", [run(0.65), run(0.65), run(0.7, seed=1)])
+    assert row.verdict == CONTRADICTED and row.measurement.n_runs == 2
+    assert row.measurement.value == pytest.approx(0.65)
+    assert "0 of 2" in row.measurement.summary
+    # every sampled reroute raises J on every forest: what the paper says
+    row = verdict_of("spanning-trees-local-minima", [run(1.0), run(1.0, ny=51)])
+    assert row.verdict == REPRODUCED
+    # one forest with a lowering reroute is enough to contradict
+    assert verdict_of("spanning-trees-local-minima", [run(1.0), run(0.999, seed=3)]).verdict == (
+        CONTRADICTED
+    )
+    # m >= 1 is not the claim's range, m = 1.5 forests are ignored
+    assert verdict_of("spanning-trees-local-minima", [run(0.2, m=1.5)]).verdict == NOT_MEASURED

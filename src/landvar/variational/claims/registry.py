@@ -39,6 +39,7 @@ from landvar.variational.claims.variations import (
     measure_dual,
     measure_j2_critical,
     measure_m1_saddle,
+    measure_spanning_trees,
     measure_sv_along,
     measure_sv_general,
 )
@@ -205,6 +206,22 @@ REGISTRY: tuple[Claim, ...] = (
         "constant (U/K)·area, so every reroute and every variation is neutral",
         corrected_tolerance=0.0,
         measure=measure_m1_saddle,
+    ),
+    Claim(
+        id="spanning-trees-local-minima",
+        where="§5 (after eq. OCN_obj, citing Banavar et al. 2000)",
+        statement="For 0 < γ < 1 (0 < m < 1) each spanning tree is a local minimum of ΣA^γ "
+        "(read against the moves of the OCN search: single-link reroutes).",
+        paper_value="every single-link reroute of a spanning tree raises J",
+        method="the dual test's seeded random spanning forest of each steady state's grid "
+        "(perimeter outlets; landvar.ocn.initial.random_network), 2000 sampled single-link "
+        "reroutes scored under γ = 1 − m of the steady states with 0 < m < 1: the fraction "
+        "of non-neutral reroutes that raise J",
+        tolerance=0.0,
+        tolerance_text="exact: a local minimum has no reroute that lowers J (fraction 1)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_spanning_trees,
     ),
     Claim(
         id="k0-functional",

@@ -255,3 +255,39 @@ def measure_m1_saddle(diags: Diagnostics, claim: Claim) -> Measurement:
         "either curvature. On the D∞ grid Σh = (U/K)dx²ΣF still differs between networks "
         "through the link factor F (row m1-invariance), which a reroute of Σa⁰ does not see",
     )
+
+
+def measure_spanning_trees(diags: Diagnostics, claim: Claim) -> Measurement:
+    """0 < γ < 1: is every spanning tree a local minimum? Read on the dual test's seeded random
+    spanning forests (one per grid and diagnostics seed, scored under γ = 1 − m of each
+    steady state with 0 < m < 1). One sampled reroute that lowers J shows a forest is not a
+    local minimum; sampling cannot show that one is."""
+    runs = [
+        d
+        for d in _lem(diags)
+        if 0.0 < _num(d, "m") < 1.0
+        and np.isfinite(_num(d, "dual_null_random_frac_increase_nonneutral"))
+    ]
+    if not runs:
+        return _none("no steady states with 0 < m < 1 and a dual test")
+    forests: dict[tuple[float, ...], float] = {}
+    for d in runs:  # runs of one grid, seed and m share their random forest
+        key = (_num(d, "ny"), _num(d, "nx"), _num(d, "seed"), _num(d, "m"))
+        forests[key] = _num(d, "dual_null_random_frac_increase_nonneutral")
+    up = np.array(list(forests.values()))
+    minima = int(np.sum(up >= 1.0 - claim.tolerance))
+    return Measurement(
+        float(up.min()),
+        float(up.std()) if up.size > 1 else None,
+        len(forests),
+        minima == up.size,
+        None,
+        f"{minima} of {up.size} random spanning forest(s) a local minimum; the fraction of "
+        f"non-neutral single-link reroutes that raise J is {_g(float(up.min()))}–"
+        f"{_g(float(up.max()))} (γ = {', '.join(sorted({_g(1 - k[3]) for k in forests}))})",
+        "a single-link reroute moves a node's whole flow, so its ΔJ is a difference of "
+        "finite terms of either sign. In the cited sense the statement is a theorem: with the "
+        "energy summed over links and a fraction ε of a node's flow split onto a new link, "
+        "that link's (εA)^γ outgrows every change linear in ε (Banavar et al. 2000); no "
+        "single-receiver network can test it",
+    )
