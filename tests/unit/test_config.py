@@ -7,6 +7,7 @@ their table through ``snakemake -n``; these tests pin the messages of the buildi
 from __future__ import annotations
 
 import copy
+import re
 from pathlib import Path
 
 import pytest
@@ -154,3 +155,8 @@ def test_the_figure_list_has_one_home(schema):
     for key in FIGURES:
         assert (report / f"{key}.rst").is_file(), key
     assert len(set(FIGURES.values())) == len(FIGURES)
+    # figures/README.md's table names every figure, and only those
+    listed = re.findall(
+        r"^\| `(fig[\w]+)\.\{pdf,png\}`", (REPO / "figures" / "README.md").read_text(), re.M
+    )
+    assert listed == list(FIGURES.values())
