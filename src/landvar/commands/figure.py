@@ -224,7 +224,8 @@ def _fig6(args):
 
     from landvar.plotting.surfaces import figure_long_profiles
 
-    states = [lem_state(p)[0] for p in args.inputs]
+    loaded = [lem_state(p) for p in args.inputs]
+    states = [state for state, _, _ in loaded]
     x0, x1 = args.x_range
     if not (math.isfinite(x0) and math.isfinite(x1) and x0 < x1):
         raise ValueError(
@@ -243,8 +244,31 @@ def _fig6(args):
             raise ValueError(
                 f"--fields-ci {ci:g}: no input has CI = {ci:g} (the inputs have {have})"
             )
+    null = _unchannelled_relief(loaded)
     with _drawing(args):
-        return figure_long_profiles(states, tuple(args.x_range), list(args.fields_ci))
+        return figure_long_profiles(states, tuple(args.x_range), list(args.fields_ci), null)
+
+
+def _unchannelled_relief(loaded):
+    """(CI, relief [m]) of the 1-D unchannelled stripe profile over the inputs' CI range, in
+    their U, D and l (None unless the runs share m, U, D and l): fig6 (d)'s null."""
+    import numpy as np
+
+    from landvar.variational.claims import unchannelled_profile
+
+    runs = set()
+    for state, p, ds in loaded:
+        ny, nx = state.elevation.shape
+        length = float(ds.attrs.get("ci_length", min(nx - 1, ny - 1) * state.dx))
+        runs.add((float(p["m"]), float(p["U"]), float(p["D"]), length))
+    states = [state for state, _, _ in loaded]
+    cis = [s.ci for s in states if s.ci is not None]
+    if len(runs) != 1 or len(cis) < 2:
+        return None
+    ((m, U, D, length),) = runs
+    ci = np.geomspace(min(cis), max(cis), 25)
+    scale = U * length**2 / D  # H is in units of U l²/D
+    return ci, np.array([scale * unchannelled_profile(float(c), m)[1] for c in ci])
 
 
 def diagnostics_records(paths) -> list[dict]:

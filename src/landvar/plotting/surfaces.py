@@ -150,25 +150,43 @@ def mean_profile(
 
 
 def figure_long_profiles(
-    states: Sequence[SteadyState], x_range: tuple[float, float], fields_ci: Sequence[float]
+    states: Sequence[SteadyState],
+    x_range: tuple[float, float],
+    fields_ci: Sequence[float],
+    null_relief: tuple[NDArray[np.float64], NDArray[np.float64]] | None = None,
 ) -> Figure:
     """Fig. 6: (a) mean elevation profiles across the long domain for several CI, each divided
-    by its maximum (its value in the legend) so that the shapes compare; (b, c) normalized h
-    fields of two CI values (unchannelled and channelized)."""
+    by its maximum so that the shapes compare; (b, c) normalized h fields of two CI values
+    (unchannelled and channelized), the averaging window dashed; (d) the relief (maximum of
+    the mean profile) against CI, with ``null_relief`` = (CI, relief [m]) of the 1-D
+    unchannelled stripe beside it when given."""
     ordered = sorted(states, key=lambda s: s.ci or np.inf)
-    fig = new_figure(8.0, 4.6)
-    grid = fig.add_gridspec(2, 2, width_ratios=[1, 2.6], wspace=0.3, hspace=0.45)
-    ax = fig.add_subplot(grid[:, 0])
+    fig = new_figure(9.0, 4.8)
+    grid = fig.add_gridspec(2, 2, width_ratios=[1, 2.5], wspace=0.28, hspace=0.55)
     cmap = _cmap()
-    for k, state in enumerate(ordered):
+    colours = [cmap(0.15 + 0.7 * k / max(len(ordered) - 1, 1)) for k in range(len(ordered))]
+    ax = fig.add_subplot(grid[0, 0])
+    relief = []
+    for state, colour in zip(ordered, colours, strict=True):
         y, hbar = mean_profile(state.elevation, state.dx, x_range)
-        colour = cmap(0.15 + 0.7 * k / max(len(ordered) - 1, 1))
-        label = rf"{ci_label(state.ci)}, $\bar h_{{max}}={hbar.max():.3g}$ m"
-        ax.plot(y, hbar / hbar.max(), color=colour, label=label)
+        relief.append(float(hbar.max()))
+        ax.plot(y, hbar / hbar.max(), color=colour, label=ci_label(state.ci))
     ax.set_xlabel("y [m]")
     ax.set_ylabel(r"$\bar h/\bar h_{max}$")
     ax.set_title(rf"(a) mean over ${x_range[0]:g}<x<{x_range[1]:g}$ m", loc="left")
-    ax.legend(frameon=False, fontsize=6, loc="lower center")
+    ax.legend(frameon=False, fontsize=7, loc="lower center", handlelength=1.2)
+    rel = fig.add_subplot(grid[1, 0])
+    if null_relief is not None:
+        rel.plot(*null_relief, color="0.55", lw=1.0, ls="--", label="1-D unchannelled")
+    cis = [s.ci for s in ordered]
+    rel.plot(cis, relief, color="0.2", lw=0.8, zorder=1)
+    rel.scatter(cis, relief, c=colours, s=22, zorder=2, label="steady states")
+    rel.set_xscale("log")
+    rel.set_yscale("log")
+    rel.set_xlabel(r"$C_I$")
+    rel.set_ylabel(r"$\bar h_{max}$ [m]")
+    rel.set_title("(d) relief", loc="left")
+    rel.legend(frameon=False, fontsize=7, loc="lower left")
     by_ci = {s.ci: s for s in ordered}
     for k, ci in enumerate(fields_ci[:2]):
         sub = fig.add_subplot(grid[k, 1])
@@ -186,8 +204,10 @@ def figure_long_profiles(
             vmax=1,
             interpolation="nearest",
         )
+        for x in x_range:  # the window of the mean profiles
+            sub.axvline(x, color="white", lw=0.8, ls="--")
         sub.set_title(f"({'bc'[k]}) {ci_label(ci)}", loc="left")
         sub.set_xlabel("x [m]")
         sub.set_ylabel("y [m]")
-        fig.colorbar(im, ax=sub, shrink=0.8, pad=0.04, label=r"$h/h_{max}$")
+        fig.colorbar(im, ax=sub, shrink=0.8, pad=0.05, label=r"$h/h_{max}$")
     return fig
