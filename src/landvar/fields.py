@@ -214,6 +214,12 @@ DIAGNOSTICS = _fields(
         "j2": ((), "m3", "J2 = (U/K)^(1/m) sum over cells of |grad h|^((m-1)/m) dx^2"),
         # dual test
         "dual_energy": ((), "cells^(1-m)", "sum over interior nodes of A^(1-m), A in cells"),
+        "path_length_ratio": (
+            (),
+            "1",
+            "OCN mean path length over mean D8 distance to the perimeter (1: shortest)",
+        ),
+        "sinuosity": ((), "1", "OCN mean of path length over D8 distance to the node's own outlet"),
         "dual_n_valid": ((), "1", "valid single-link reroutes tried"),
         "dual_frac_increase": ((), "1", "fraction of reroutes increasing sum A^(1-m)"),
         "dual_frac_decrease": ((), "1", "fraction of reroutes decreasing sum A^(1-m)"),

@@ -267,3 +267,15 @@ def reroute_deltas(receivers, area, in_sum, gamma, nodes, dirs, ny, nx, max_vali
         delta[t] = d
         valid += 1
     return status, delta
+
+
+@njit(cache=True)
+def outlets(receivers):
+    """The outlet each node drains to (itself for outlets), -1 on or above a cycle."""
+    order = topological_order(receivers)
+    out = np.full(receivers.size, -1, dtype=np.int64)
+    for t in range(order.size - 1, -1, -1):  # receivers before their donors
+        i = order[t]
+        r = receivers[i]
+        out[i] = i if r < 0 else out[r]
+    return out

@@ -95,3 +95,43 @@ def test_ocn_energy_change_equals_graph_reroute_deltas(gamma, initial, seed):
             assert abs(dj - delta[t]) <= tol, (i, j, dj, delta[t], tol)
     assert counts[graph.VALID] > 300 and counts[graph.LOOP] > 20 and counts[graph.CROSSING] > 0
     np.testing.assert_array_equal(eng.receivers, rec)  # nothing was applied
+
+
+@pytest.mark.parametrize(("initial", "seed"), [("random", 7), ("pyramid", 8)])
+def test_outlets_and_sinuosity_by_walking_every_path(initial, seed):
+    from landvar.ocn import path_length_ratio, sinuosity
+
+    nx, ny = 12, 9
+    eng = Engine(OCNParams(nx=nx, ny=ny, gamma=0.5, sense="min", seed=seed, initial=initial))
+    rec = eng.receivers.copy()
+    ends, ratios = np.empty(rec.size, dtype=np.int64), []
+    for start in range(rec.size):  # walk each path to its end: the outlet and the length
+        k, steps = start, 0
+        while rec[k] >= 0:
+            k, steps = rec[k], steps + 1
+        ends[start] = k
+        r, c = divmod(start, nx)
+        if 0 < r < ny - 1 and 0 < c < nx - 1:
+            er, ec = divmod(k, nx)
+            ratios.append(steps / max(abs(r - er), abs(c - ec)))
+    np.testing.assert_array_equal(graph.outlets(rec), ends)
+    assert sinuosity(rec, nx, ny) == pytest.approx(np.mean(ratios), rel=1e-14)
+    assert sinuosity(rec, nx, ny) >= 1.0 and path_length_ratio(rec, nx, ny) >= 1.0
+
+
+def test_straight_paths_have_sinuosity_one_and_a_detour_counts():
+    from landvar.ocn import sinuosity
+
+    nx, ny = 6, 5
+    rec = np.full(nx * ny, -1, dtype=np.int64)
+    for r in range(1, ny - 1):
+        for c in range(1, nx - 1):
+            rec[r * nx + c] = (r - 1) * nx + c  # straight south to row 0
+    assert sinuosity(rec, nx, ny) == 1.0
+    # send (1, 2) west and (2, 1) north-east into it: both now end at (0, 1)
+    rec[1 * nx + 2] = 1 * nx + 1  # (1, 2) -> (1, 1) -> (0, 1): 2 links, reach 1
+    rec[2 * nx + 1] = 1 * nx + 2  # (2, 1) -> (1, 2) -> ...: 3 links, reach 2
+    # and their donors follow: (2, 2) 3 links, reach 2; (3, 1) and (3, 2) 4 links, reach 3
+    n = (ny - 2) * (nx - 2)
+    expect = (n - 5 + 2.0 + 3.0 / 2.0 + 3.0 / 2.0 + 4.0 / 3.0 + 4.0 / 3.0) / n
+    assert sinuosity(rec, nx, ny) == pytest.approx(expect, rel=1e-15)

@@ -77,6 +77,7 @@ def test_registry_covers_issue_claims():
         "fig6-flatter-profile",
         "steady-states-stable",
         "spanning-trees-local-minima",
+        "ocn-gamma-regimes",
     }
     assert len(ids) == len(REGISTRY)
     for c in REGISTRY:
@@ -523,3 +524,33 @@ def test_spanning_trees_local_minima():
     )
     # m >= 1 is not the claim's range, m = 1.5 forests are ignored
     assert verdict_of("spanning-trees-local-minima", [run(0.2, m=1.5)]).verdict == NOT_MEASURED
+
+
+def test_ocn_gamma_regimes():
+    def net(gamma, sense, sinuosity, ratio=1.3, beta=0.5, n=100):
+        return ocn(
+            gamma=gamma, m=1 - gamma, sense=sense, sinuosity=sinuosity,
+            path_length_ratio=ratio, beta=beta, ny=n, nx=n,
+        )  # fmt: skip
+
+    trees = [net(0.5, "min", 1.4, beta=0.50), net(0.5, "min", 1.5, beta=0.52)]
+    good = trees + [
+        net(1.5, "min", 1.05, ratio=1.04, n=30),
+        net(-0.5, "min", 3.2, n=30),
+        net(-0.5, "max", 1.5, beta=0.49),
+    ]
+    row = verdict_of("ocn-gamma-regimes", good)
+    assert row.verdict == REPRODUCED, row.measurement.summary
+    assert "Δβ = -0.020 on 100×100" in row.measurement.summary
+    # each regime can fail on its own
+    for bad in (
+        net(1.5, "min", 1.2, ratio=1.2, n=30),  # not shortest
+        net(-0.5, "min", 2.0, n=30),  # 2.0 < 1.5 x 1.5: not a spiral
+        net(-0.5, "max", 2.0),  # too sinuous for a tree
+        net(-0.5, "max", 1.45, beta=0.60),  # β off the trees'
+    ):
+        diags = [d for d in good if (d["gamma"], d["sense"]) != (bad["gamma"], bad["sense"])]
+        assert verdict_of("ocn-gamma-regimes", diags + [bad]).verdict == CONTRADICTED, bad
+    # a regime missing from the runs: inconclusive; no trees at all: not measured
+    assert verdict_of("ocn-gamma-regimes", good[:4]).verdict == INCONCLUSIVE
+    assert verdict_of("ocn-gamma-regimes", good[2:]).verdict == NOT_MEASURED

@@ -22,6 +22,7 @@ from landvar.ocn.stats import (
     network_defects,
     path_length_ratio,
     path_lengths,
+    sinuosity,
 )
 
 __all__ = [
@@ -35,5 +36,6 @@ __all__ = [
     "network_defects",
     "optimise",
     "path_length_ratio",
+    "sinuosity",
     "path_lengths",
 ]

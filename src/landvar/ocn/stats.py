@@ -52,6 +52,23 @@ def path_length_ratio(receivers: ArrayLike, nx: int, ny: int) -> float:
     return float(length.mean() / distance_to_boundary(nx, ny)[inner].mean())
 
 
+def sinuosity(receivers: ArrayLike, nx: int, ny: int) -> float:
+    """Mean over interior nodes of path length / D8 distance to the node's own outlet (>= 1).
+
+    Both in D8 steps (the distance is max(|drow|, |dcol|)), so 1 means every path is a
+    shortest path to where it ends; spirals wind far above 1.
+    """
+    rec = np.ascontiguousarray(receivers, dtype=np.int64)
+    inner = interior_mask(nx, ny)
+    length = graph.path_lengths(rec)[inner]
+    end = graph.outlets(rec)[inner]
+    if np.any(length < 0) or np.any(end < 0):
+        raise ValueError("receivers contain a cycle")
+    node = np.flatnonzero(inner)
+    reach = np.maximum(np.abs(node // nx - end // nx), np.abs(node % nx - end % nx))
+    return float(np.mean(length / reach))
+
+
 def areas(receivers: ArrayLike) -> NDArray[np.int64]:
     """Drainage area of every node in node counts (own node included)."""
     area, done = graph.accumulate_nodes(np.ascontiguousarray(receivers, dtype=np.int64))

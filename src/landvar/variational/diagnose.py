@@ -352,6 +352,10 @@ def diagnose_network(
         "seed": int(seed),
     }
     out.update(_distribution_block(area[rec >= 0], shape))
+    from landvar.ocn.stats import path_length_ratio, sinuosity
+
+    out["path_length_ratio"] = path_length_ratio(rec, shape[1], shape[0])
+    out["sinuosity"] = sinuosity(rec, shape[1], shape[0])
     out.update(
         _dual_block(rec, shape, 1.0 - gamma, seed, n_dual, source=ones, include_outlets=True)
     )

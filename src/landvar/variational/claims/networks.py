@@ -157,3 +157,67 @@ def measure_similarity(diags: Diagnostics, claim: Claim) -> Measurement:
         if notes
         else "",
     )
+
+
+#: Criteria of ocn-gamma-regimes, fixed before any OCN was measured: "shortest paths" means a
+#: mean path at most 10 % above the D8 distance to the perimeter; "spirals" a sinuosity at least
+#: 1.5 times the largest of the minimised trees (0 < γ < 1); "realistic" a sinuosity within 20 %
+#: of the trees' mean and, on a lattice that has both, β within 0.05 of the trees'.
+SHORTEST_RATIO = 1.1
+SPIRAL_FACTOR = 1.5
+REALISTIC_SINUOSITY = 0.2
+REALISTIC_BETA = 0.05
+
+
+def measure_gamma_regimes(diags: Diagnostics, claim: Claim) -> Measurement:
+    """Fig. 3 / §3, §5: γ > 1 shortest paths, γ < 0 minimised spirals, γ < 0 maximised like the
+    trees of 0 < γ < 1 (path_length_ratio, sinuosity and β of each OCN)."""
+    runs = [d for d in _ocn(diags) if np.isfinite(_num(d, "sinuosity"))]
+
+    def group(lo, hi, sense):
+        return [d for d in runs if lo < _num(d, "gamma") < hi and d.get("sense") == sense]
+
+    trees = group(0.0, 1.0, "min")
+    short = group(1.0, math.inf, "min")
+    spirals = group(-math.inf, 0.0, "min")
+    maxed = group(-math.inf, 0.0, "max")
+    if not trees or not (short or spirals or maxed):
+        return _none("no minimised 0 < γ < 1 OCN beside a γ > 1 or γ < 0 one")
+    sin_tree = np.array([_num(d, "sinuosity") for d in trees])
+    checks, parts = [], [f"trees (0 < γ < 1, min): sinuosity {_g(sin_tree.mean())}"]
+    if short:
+        ratio = max(_num(d, "path_length_ratio") for d in short)
+        checks.append(ratio <= SHORTEST_RATIO)
+        parts.append(f"γ > 1 min: path length / shortest ≤ {_g(ratio)}")
+    if spirals:
+        low = min(_num(d, "sinuosity") for d in spirals)
+        checks.append(low >= SPIRAL_FACTOR * sin_tree.max())
+        parts.append(f"γ < 0 min: sinuosity ≥ {_g(low)}")
+    if maxed:
+        dev = max(abs(_num(d, "sinuosity") / sin_tree.mean() - 1.0) for d in maxed)
+        ok = dev <= REALISTIC_SINUOSITY
+        text = f"γ < 0 max: sinuosity off the trees' by ≤ {_g(100 * dev)} %"
+        for d in maxed:
+            same = [t for t in trees if _lattice(t) == _lattice(d) and np.isfinite(_num(t, "beta"))]
+            if same and np.isfinite(_num(d, "beta")):
+                dbeta = _num(d, "beta") - float(np.mean([_num(t, "beta") for t in same]))
+                ok = ok and abs(dbeta) <= REALISTIC_BETA
+                text += f", Δβ = {dbeta:+.3f} on {_lattice(d)}"
+        checks.append(ok)
+        parts.append(text)
+    parts_missing = [
+        name for name, g in (("γ > 1 min", short), ("γ < 0 min", spirals), ("γ < 0 max", maxed))
+        if not g
+    ]  # fmt: skip
+    return Measurement(
+        float(sin_tree.mean()),
+        None,
+        len(runs),
+        all(checks),
+        None,
+        "; ".join(parts),
+        "sinuosity: mean over interior nodes of path length / D8 distance to the node's own "
+        "outlet (1: straight)"
+        + (f"; not in the runs: {', '.join(parts_missing)}" if parts_missing else ""),
+        len(checks) == 3,
+    )

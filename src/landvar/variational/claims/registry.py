@@ -18,7 +18,15 @@ from landvar.variational.claims.model import (
     Diagnostics,
     Row,
 )
-from landvar.variational.claims.networks import measure_beta, measure_similarity
+from landvar.variational.claims.networks import (
+    REALISTIC_BETA,
+    REALISTIC_SINUOSITY,
+    SHORTEST_RATIO,
+    SPIRAL_FACTOR,
+    measure_beta,
+    measure_gamma_regimes,
+    measure_similarity,
+)
 from landvar.variational.claims.profiles import (
     measure_channelization,
     measure_fig6,
@@ -206,6 +214,26 @@ REGISTRY: tuple[Claim, ...] = (
         "constant (U/K)·area, so every reroute and every variation is neutral",
         corrected_tolerance=0.0,
         measure=measure_m1_saddle,
+    ),
+    Claim(
+        id="ocn-gamma-regimes",
+        where="Fig. 3, §3 and §5",
+        statement="γ > 1 gives shortest paths to the outlets, minimising with γ < 0 gives loops "
+        "or spirals, and maximising with γ < 0 gives realistic networks like the trees of "
+        "0 < γ < 1.",
+        paper_value="shortest paths / spirals / realistic",
+        method="every OCN: mean path length over the mean D8 distance to the perimeter, "
+        "sinuosity (mean path length / D8 distance to the node's own outlet) and β, by γ and "
+        "sense, against the minimised 0 < γ < 1 trees",
+        tolerance=SHORTEST_RATIO,
+        tolerance_text=f"fixed before measuring: shortest = path ratio ≤ {SHORTEST_RATIO:g}; "
+        f"spirals = sinuosity ≥ {SPIRAL_FACTOR:g}× the trees' largest; realistic = sinuosity "
+        f"within {REALISTIC_SINUOSITY:.0%} of the trees' mean and β within "
+        f"{REALISTIC_BETA:g} of theirs on the same lattice; inconclusive unless all three "
+        "regimes are in the runs",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_gamma_regimes,
     ),
     Claim(
         id="spanning-trees-local-minima",
