@@ -65,6 +65,10 @@ LEM = {
             "dt_history": (
                 ("step",), "yr", "pseudo-time step of each accepted step (inf: D = 0 sweep)"
             ),
+            "objective_history": (
+                ("step",), "m^(3-m)",
+                "J = dx^2 sum a^(1-m) over the interior after each accepted step",
+            ),
             "max_residual": ((), "1", "final max|R|/U over the grid"),
             "converged": ((), "1", "1 if max|R| <= tol U was reached, else 0"),
             "steps": ((), "1", "number of accepted solver steps"),
@@ -214,6 +218,23 @@ DIAGNOSTICS = _fields(
         "j2": ((), "m3", "J2 = (U/K)^(1/m) sum over cells of |grad h|^((m-1)/m) dx^2"),
         # dual test
         "dual_energy": ((), "cells^(1-m)", "sum over interior nodes of A^(1-m), A in cells"),
+        "objective_start": ((), "m^(3-m)", "J = dx^2 sum a^(1-m) after the solver's first step"),
+        "objective_end": ((), "m^(3-m)", "J = dx^2 sum a^(1-m) at the steady state"),
+        "objective_frac_toward": (
+            (),
+            "1",
+            "fraction of the solver's steps moving J the predicted way (m<1 down)",
+        ),
+        "objective_physical_frac_toward": (
+            (),
+            "1",
+            "the same over the solver's physical-time phase (NaN: none)",
+        ),
+        "objective_physical_change": (
+            (),
+            "1",
+            "relative change of J over the physical-time phase (NaN: none)",
+        ),
         "path_length_ratio": (
             (),
             "1",

@@ -270,10 +270,12 @@ def test_the_forcing_term_follows_the_residual_within_its_bounds():
 
 
 class _StubState:
-    """What the probe reads of a state: max|R|, and a network for the (stubbed) matrix."""
+    """What the probe reads of a state: max|R|, a network for the (stubbed) matrix, and areas
+    for the run's record (8 x 8 grid)."""
 
     def __init__(self, max_residual):
         self.max_residual = max_residual
+        self.area = np.ones(64)
         self.f_signed = np.zeros(4)
         self.routing = type("R", (), {"facet": np.zeros(4, dtype=np.int8)})()
 

@@ -78,6 +78,7 @@ def test_registry_covers_issue_claims():
         "steady-states-stable",
         "spanning-trees-local-minima",
         "ocn-gamma-regimes",
+        "tendency-to-optimum",
     }
     assert len(ids) == len(REGISTRY)
     for c in REGISTRY:
@@ -554,3 +555,38 @@ def test_ocn_gamma_regimes():
     # a regime missing from the runs: inconclusive; no trees at all: not measured
     assert verdict_of("ocn-gamma-regimes", good[:4]).verdict == INCONCLUSIVE
     assert verdict_of("ocn-gamma-regimes", good[2:]).verdict == NOT_MEASURED
+
+
+def test_tendency_to_optimum():
+    def run(m, start, end, frac=0.8, phys=math.nan, phys_frac=math.nan):
+        return lem(
+            m=m, D=0.005, objective_start=start, objective_end=end, objective_frac_toward=frac,
+            objective_physical_change=phys, objective_physical_frac_toward=phys_frac,
+        )  # fmt: skip
+
+    # only the solver's pseudo-time path: reported, not judged
+    row = verdict_of("tendency-to-optimum", [run(0.5, 10.0, 8.0), run(1.5, 5.0, 4.0)])
+    assert row.verdict == INCONCLUSIVE and "1 of 2 run(s)" in row.measurement.summary
+    # physical-time phases decide: falling for m < 1 and rising for m > 1, monotone enough
+    ok = [run(0.5, 10, 8, phys=-0.01, phys_frac=0.95), run(1.5, 5, 6, phys=0.02, phys_frac=1.0)]
+    assert verdict_of("tendency-to-optimum", ok).verdict == REPRODUCED
+    wrong = [run(0.5, 10, 8, phys=+0.01, phys_frac=0.95)]
+    assert verdict_of("tendency-to-optimum", wrong).verdict == CONTRADICTED
+    ragged = [run(0.5, 10, 8, phys=-0.01, phys_frac=0.6)]
+    assert verdict_of("tendency-to-optimum", ragged).verdict == CONTRADICTED
+    # m = 1 (J is the area) and K = 0 runs do not count
+    assert verdict_of("tendency-to-optimum", [run(1.0, 1, 1)]).verdict == NOT_MEASURED
+
+
+def test_objective_trend():
+    from landvar.variational.diagnose import objective_trend
+
+    out = objective_trend([5.0, 4.0, 4.0, 4.5, 3.0], 0.5, physical_steps=2)
+    assert out["objective_start"] == 5.0 and out["objective_end"] == 3.0
+    assert out["objective_frac_toward"] == pytest.approx(2 / 3)  # the flat step does not count
+    # the phase is the last 2 steps and the state before them: 4.0 -> 4.5 -> 3.0
+    assert out["objective_physical_frac_toward"] == 0.5
+    assert out["objective_physical_change"] == pytest.approx(-0.25)
+    assert objective_trend([5.0, 6.0], 1.5)["objective_frac_toward"] == 1.0
+    assert math.isnan(objective_trend([5.0, 6.0], 1.0)["objective_start"])
+    assert math.isnan(objective_trend([5.0, 6.0], 0.5)["objective_physical_change"])

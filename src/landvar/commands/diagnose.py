@@ -76,6 +76,10 @@ def run(args: argparse.Namespace) -> int:
                 seed=int(p["seed"]),
                 n_dual=args.n_dual,
                 x_window=tuple(args.x_window) if args.x_window else None,
+                objective_history=(
+                    ds["objective_history"].values if "objective_history" in ds else None
+                ),
+                physical_steps=int(ds.attrs.get("transient_steps", 0)),
             )
     else:
         option, source = "--ocn", args.ocn

@@ -33,6 +33,10 @@ class LEMResult:
         Final residual R [m/yr] (physical slope, routing of the final surface).
     residual_history, dt_history : float64 arrays (steps,)
         ``max|R|/U`` and the pseudo-time step [yr] of each accepted step (dt = inf for D = 0).
+    objective_history : float64 array (steps,)
+        ``J = dx² Σ a^(1−m)`` over the interior nodes after each accepted step [m^(3−m)]: the
+        D = 0 objective along the solver's path (the physical-time phase is its last
+        ``transient_steps`` entries).
     time : float
         Pseudo-time reached [yr] (0 for D = 0); not a physical evolution time once dt grows.
     converged : bool
@@ -74,6 +78,7 @@ class LEMResult:
     residual_field: NDArray[np.float64]
     residual_history: NDArray[np.float64]
     dt_history: NDArray[np.float64]
+    objective_history: NDArray[np.float64]
     time: float
     converged: bool
     steps: int
@@ -116,6 +121,7 @@ class LEMResult:
                 "steady_state_residual": (yx, self.residual_field),
                 "residual_history": (("step",), self.residual_history),
                 "dt_history": (("step",), self.dt_history),
+                "objective_history": (("step",), self.objective_history),
                 "max_residual": ((), self.residual),
                 "converged": ((), np.int8(self.converged)),
                 "steps": ((), np.int64(self.steps)),

@@ -173,6 +173,8 @@ class _Run:
         self.start = time.monotonic()
         self.residuals: list[float] = []
         self.dts: list[float] = []
+        self.objectives: list[float] = []  # J = dx² Σ a^(1−m) over the interior, per step
+        self._inside = ~params.grid.is_outlet.ravel()
         self.time = 0.0
         self.steps = 0
         self.rejected = 0
@@ -188,6 +190,8 @@ class _Run:
         residual = state.max_residual / self.params.U
         self.residuals.append(residual)
         self.dts.append(dt)
+        dx, m = self.params.grid.dx, self.params.m
+        self.objectives.append(dx**2 * float(np.sum((state.area[self._inside] / dx) ** (1 - m))))
         self.steps += 1
         if self.progress is not None:
             self.progress(step=self.steps, t=self.time, dt=dt, residual=residual)
@@ -223,6 +227,7 @@ class _Run:
             residual_field=state.f.reshape(grid.shape).copy(),
             residual_history=np.array(self.residuals),
             dt_history=np.array(self.dts),
+            objective_history=np.array(self.objectives),
             time=self.time,
             converged=converged,
             steps=self.steps,

@@ -175,6 +175,43 @@ def _dual_controls(receivers, shape, m, seed, n_dual) -> dict:
     return out
 
 
+def objective_trend(history: ArrayLike, m: float, physical_steps: int = 0) -> dict[str, float]:
+    """Which way ``J = dx² Σ a^(1−m)`` moved along a solver's path (the paper's "tendency of
+    landscapes toward an optimal state": J falls for m < 1, rises for m > 1).
+
+    ``objective_start``/``objective_end`` [m^(3−m)]; ``objective_frac_toward``: fraction of the
+    steps that changed J which moved it the predicted way; the same and the relative net change
+    over the last ``physical_steps`` steps and the state before them (``objective_physical_*``,
+    NaN without a physical-time phase). All NaN for m = 1 (J is the constant area) or fewer
+    than two steps.
+    """
+    j = np.asarray(history, dtype=float).ravel()
+    nan = math.nan
+    out = {
+        "objective_start": nan,
+        "objective_end": nan,
+        "objective_frac_toward": nan,
+        "objective_physical_frac_toward": nan,
+        "objective_physical_change": nan,
+    }
+    if m == 1.0 or j.size < 2:
+        return out
+    toward = -1.0 if m < 1.0 else 1.0
+
+    def fraction(values):
+        step = np.sign(np.diff(values))
+        moving = step != 0
+        return float(np.mean(step[moving] == toward)) if moving.any() else nan
+
+    out.update(objective_start=float(j[0]), objective_end=float(j[-1]))
+    out["objective_frac_toward"] = fraction(j)
+    if physical_steps >= 1 and physical_steps < j.size:
+        phase = j[-physical_steps - 1 :]
+        out["objective_physical_frac_toward"] = fraction(phase)
+        out["objective_physical_change"] = float((phase[-1] - phase[0]) / abs(phase[0]))
+    return out
+
+
 def diagnose_steady_state(
     elevation: ArrayLike,
     dx: float,
@@ -193,6 +230,8 @@ def diagnose_steady_state(
     x_window: tuple[float, float] | None = None,
     second_variation: bool = True,
     stability: bool = True,
+    objective_history: ArrayLike | None = None,
+    physical_steps: int = 0,
 ) -> dict[str, object]:
     """Every diagnostic of one LEM steady state.
 
@@ -220,6 +259,12 @@ def diagnose_steady_state(
     stability : bool
         Compute the leading eigenvalues of the linearised model (K > 0 and D > 0 only;
         :func:`landvar.lem.steady_state_spectrum`).
+    objective_history : array_like, optional
+        ``J = dx² Σ a^(1−m)`` after each step of the solver that made the state
+        (``LEMResult.objective_history``): summarised as its trend (:func:`objective_trend`).
+    physical_steps : int
+        How many of the last steps of that history were in physical time
+        (``LEMResult.transient_steps``).
 
     Returns
     -------
@@ -290,6 +335,8 @@ def diagnose_steady_state(
     out["ocn_energy_ratio"] = gi["sum_cell_h"] / (
         U / K * dx**2 * float(np.sum(interior(a) ** (1.0 - m)))
     )
+    if objective_history is not None:
+        out.update(objective_trend(objective_history, m, physical_steps))
     if stability and D > 0.0:
         out.update(_stability_block(h, dx, m, K, D, U))
     if second_variation and m != 1.0:  # m = 1: p = 0, J2 = (U/K)·area, δ²J2 ≡ 0

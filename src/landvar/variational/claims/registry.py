@@ -50,6 +50,7 @@ from landvar.variational.claims.variations import (
     measure_spanning_trees,
     measure_sv_along,
     measure_sv_general,
+    measure_tendency,
 )
 
 REGISTRY: tuple[Claim, ...] = (
@@ -214,6 +215,23 @@ REGISTRY: tuple[Claim, ...] = (
         "constant (U/K)·area, so every reroute and every variation is neutral",
         corrected_tolerance=0.0,
         measure=measure_m1_saddle,
+    ),
+    Claim(
+        id="tendency-to-optimum",
+        where="§7 (Conclusions)",
+        statement="Landscapes tend toward an optimal state: along their evolution "
+        "J = ∫a^(1−m) falls for m < 1 and rises for m > 1.",
+        paper_value="J monotone toward its optimum",
+        method="eroding m ≠ 1 steady states: J = dx²Σa^(1−m) after every accepted solver step "
+        "(LEMResult.objective_history); judged on physical-time evolution (the solver's "
+        "physical-time phase), the pseudo-time path reported beside it",
+        tolerance=0.9,
+        tolerance_text="net change of the predicted sign in every physical-time phase, and at "
+        "least 90 % of its moving steps the predicted way (monotone up to the network's "
+        "reorganisations)",
+        corrected_statement=None,
+        corrected_tolerance=None,
+        measure=measure_tendency,
     ),
     Claim(
         id="ocn-gamma-regimes",

@@ -16,6 +16,7 @@ from landvar.variational.claims.select import (
     _NEGL_SET,
     _arr,
     _e,
+    _erosion,
     _finite,
     _g,
     _lem,
@@ -290,4 +291,47 @@ def measure_spanning_trees(diags: Diagnostics, claim: Claim) -> Measurement:
         "energy summed over links and a fraction ε of a node's flow split onto a new link, "
         "that link's (εA)^γ outgrows every change linear in ε (Banavar et al. 2000); no "
         "single-receiver network can test it",
+    )
+
+
+def measure_tendency(diags: Diagnostics, claim: Claim) -> Measurement:
+    """§7: do landscapes tend toward the optimum of J = Σa^(1−m)? Judged on physical-time
+    evolution only; the solver's pseudo-time path is reported but cannot decide it."""
+    runs = [
+        d
+        for d in _lem(diags)
+        if _erosion(d) and _num(d, "m") != 1.0 and np.isfinite(_num(d, "objective_start"))
+    ]
+    if not runs:
+        return _none("no eroding m ≠ 1 steady states with the solver's objective history")
+    toward = np.array([_num(d, "objective_frac_toward") for d in runs])
+
+    def predicted(d, change):
+        return change < 0 if _num(d, "m") < 1 else change > 0
+
+    net = [predicted(d, _num(d, "objective_end") - _num(d, "objective_start")) for d in runs]
+    physical = [d for d in runs if np.isfinite(_num(d, "objective_physical_change"))]
+    summary = (
+        f"along the solver's path J moved the predicted way (down for m < 1, up for m > 1) from "
+        f"first to last step in {sum(net)} of {len(runs)} run(s); per step "
+        f"{_g(float(np.nanmin(toward)))}–{_g(float(np.nanmax(toward)))} of the moving steps"
+    )
+    if not physical:
+        return Measurement(
+            float(np.mean(net)), None, len(runs), all(net), None, summary,
+            "the solver's path is pseudo-time (dt grows to 1e15 yr): no physical evolution to "
+            "judge the claim on; a run's physical-time phase (after a wandering retry) would be",
+            conclusive=False,
+        )  # fmt: skip
+    ok = [predicted(d, _num(d, "objective_physical_change")) for d in physical]
+    frac = [_num(d, "objective_physical_frac_toward") for d in physical]
+    return Measurement(
+        float(np.mean(ok)),
+        None,
+        len(physical),
+        all(ok) and min(frac) >= claim.tolerance,
+        None,
+        f"physical-time phases: J moved the predicted way in {sum(ok)} of {len(physical)}, "
+        f"monotone share {_g(min(frac))}–{_g(max(frac))}; " + summary,
+        "judged on the physical-time phases only",
     )
