@@ -220,8 +220,9 @@ def test_a_frozen_area_cycle_is_left_by_the_newton_probe():
 
 
 def test_a_wandering_run_finishes_in_physical_time():
-    # wander_steps = 1 and no retry declare the first Newton-regime step without a halving a
-    # wandering, so the run goes on in physical time from there: dt held at transient_dt
+    # wander_steps = 1, no retry and stall_residual = 1e-9 (no stall, only wandering) declare
+    # every Newton-regime step without a halving a wandering: the first restarts dt, the next
+    # sends the run on in physical time: dt held at transient_dt
     # relaxation times until the true residual passes. It must reach the steady state the
     # plain run reaches (a smooth CI = 100 state on a small square, unique). Two states
     # whose residuals are within tol U differ by up to ~2 tol U / |sigma_min|; the slowest
@@ -229,18 +230,19 @@ def test_a_wandering_run_finishes_in_physical_time():
     # rate estimate), hence the bound 10 tol U t_r (1.5e-4 m here; measured 2.6e-5 m).
     p = LEMParams.from_ci(100.0, nx=31, ny=31, dx=1.0, m=0.5, D=D, U=U, seed=1)
     plain = solve_steady_state(p)
-    r = solve_steady_state(p, policy=SolverPolicy(wander_steps=1, retries=0))
+    wander = dict(wander_steps=1, retries=0, stall_residual=1e-9)
+    r = solve_steady_state(p, policy=SolverPolicy(**wander))
     assert plain.converged and plain.transient_steps == 0
     assert r.converged, r.stop_reason
-    assert r.retries == 0 and 0 < r.transient_steps < r.steps
+    assert r.retries == 0 and r.restarts == 1 and 0 < r.transient_steps < r.steps
     held = r.dt_history[-r.transient_steps :] / p.relaxation_time()
     np.testing.assert_allclose(held, SolverPolicy().transient_dt, rtol=1e-12)
     assert np.abs(steady_state_residual(r.elevation, p)).max() <= p.tol * U
     bound = 10 * p.tol * U * p.relaxation_time()
     assert abs(r.mean_elevation - plain.mean_elevation) <= bound
     # with the phase switched off the same run restarts dt instead
-    off = solve_steady_state(p, policy=SolverPolicy(wander_steps=1, retries=0, transient_dt=0))
-    assert off.transient_steps == 0 and off.restarts >= 1
+    off = solve_steady_state(p, policy=SolverPolicy(**wander, transient_dt=0))
+    assert off.transient_steps == 0 and off.restarts >= 2
 
 
 def test_a_probe_that_does_not_pay_off_is_discarded():

@@ -42,7 +42,8 @@ class SolverPolicy:
         surface within ``kick_radius`` nodes of each node over the tolerance gets seeded noise
         of amplitude ``perturbation * kick_growth**k`` (k = kicks so far).
     Physical time
-        A wandering after the retries continues from its current surface in physical time:
+        A wandering after the retries restarts dt once; wandering on after that, the run
+        continues from its current surface in physical time:
         dt held at ``transient_dt`` relaxation times (backward Euler, areas lagged one step),
         without stall or wander handling, until the residual test passes or a limit stops
         the run. 0 restarts dt like a stall instead.

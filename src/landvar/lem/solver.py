@@ -27,7 +27,8 @@ facets and areas recomputed from it; ``_kernels.residual``). Nothing else counts
    *kick* of the surface around the nodes over the tolerance (a sliding mode: no root on
    either side of a facet switch); and, if the run wanders far from convergence, a *retry*:
    a new attempt from the initial surface with tighter linear solves.
-5. **Physical time.** If the retry wanders too, the run goes on from its current surface with
+5. **Physical time.** If the retry wanders too, dt restarts once; if it wanders on after that,
+   the run goes on from its current surface with
    dt held at ``transient_dt`` relaxation times: backward Euler with the areas lagged one
    step, which follows the landscape's own evolution towards a steady state it would reach
    (the large-dt iteration can settle on unstable ones, or on none).
@@ -313,6 +314,7 @@ class _Attempt:
         self.probe_watch = _Watch(value, run.steps)
         self.window = self.state  # best state since the probe watch last progressed
         self.restart_best, self.futile = math.inf, 0  # restarts that came back no better
+        self.wander_restarted = False  # a dt restart out of wandering was tried
         self.reason = ""
 
     @property
@@ -418,8 +420,12 @@ class _Attempt:
             return None
         if self.stall.idle(run.steps) < patience:
             return None
-        if not endgame and (run.retries < pol.retries or pol.transient_dt > 0):
-            return _WANDERING
+        if not endgame:
+            # retries first; after them one dt restart, and a run that wanders on after it
+            # goes on in physical time (_solve_ptc)
+            if run.retries < pol.retries or (pol.transient_dt > 0 and self.wander_restarted):
+                return _WANDERING
+            self.wander_restarted = True
         run.restarts += 1
         if endgame:  # did the restarts come back to a stall no better than before?
             self.futile = self.futile + 1 if value > 0.5 * self.restart_best else 0
@@ -459,7 +465,8 @@ def _solve_ptc(params: LEMParams, h0: NDArray[np.float64], run: _Run) -> LEMResu
             attempt = _Attempt(run, ops, h0, pol.forcing_factor_wander)
             continue
         log.info(
-            "wandering again at max|R|/U=%.3g after %d steps: continuing in physical time, "
+            "wandering after a retry and a restart at max|R|/U=%.3g after %d steps: continuing "
+            "in physical time, "
             "dt = %g relaxation times",
             attempt.state.max_residual / p.U, run.steps, pol.transient_dt,
         )  # fmt: skip
