@@ -160,3 +160,7 @@ def test_the_figure_list_has_one_home(schema):
         r"^\| `(fig[\w]+)\.\{pdf,png\}`", (REPO / "figures" / "README.md").read_text(), re.M
     )
     assert listed == list(FIGURES.values())
+    # and so does the README's figure table (figure | rule | inputs)
+    readme = (REPO / "README.md").read_text()
+    rows = re.findall(r"^\| `(fig\w+)` \| `(fig\w+)` \|", readme, re.M)
+    assert [a for a, _ in rows] == list(FIGURES.values()) and all(a == b for a, b in rows)
