@@ -36,6 +36,7 @@ import yaml
 from docutils import nodes
 from docutils.core import publish_doctree
 
+from landvar.naming import FIGURES
 from tests.workflow.helpers import REPO, TINY, snakemake
 
 pytestmark = pytest.mark.workflow
@@ -174,5 +175,9 @@ def test_every_caption_is_used() -> None:
     sources = (REPO / "Snakefile").read_text() + "".join(
         p.read_text() for p in (REPO / "workflow" / "rules").glob("*.smk")
     )
+    # figures.smk names each figure's caption after its landvar.naming.FIGURES key
+    figure_rules = (REPO / "workflow" / "rules" / "figures.smk").read_text()
+    assert 'caption=f"../report/{_key}.rst"' in figure_rules
     for caption in CAPTIONS:
-        assert f"report/{caption.name}" in sources, caption.name
+        named = f"report/{caption.name}" in sources or caption.stem in FIGURES
+        assert named, caption.name
