@@ -278,6 +278,7 @@ class _StubState:
     def __init__(self, max_residual):
         self.max_residual = max_residual
         self.area = np.ones(64)
+        self.am = np.ones(64)
         self.f_signed = np.zeros(4)
         self.routing = type("R", (), {"facet": np.zeros(4, dtype=np.int8)})()
 

@@ -261,8 +261,7 @@ def _unchannelled_relief(loaded):
         ny, nx = state.elevation.shape
         length = float(ds.attrs.get("ci_length", min(nx - 1, ny - 1) * state.dx))
         runs.add((float(p["m"]), float(p["U"]), float(p["D"]), length))
-    states = [state for state, _, _ in loaded]
-    cis = [s.ci for s in states if s.ci is not None]
+    cis = [state.ci for state, _, _ in loaded if state.ci is not None]
     if len(runs) != 1 or len(cis) < 2:
         return None
     ((m, U, D, length),) = runs

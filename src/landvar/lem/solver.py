@@ -191,8 +191,10 @@ class _Run:
         residual = state.max_residual / self.params.U
         self.residuals.append(residual)
         self.dts.append(dt)
-        dx, m = self.params.grid.dx, self.params.m
-        self.objectives.append(dx**2 * float(np.sum((state.area[self._inside] / dx) ** (1 - m))))
+        # a^(1−m) = a / a^m, with the a^m the state already holds (no second power per node)
+        dx, inside = self.params.grid.dx, self._inside
+        a = state.area[inside] / dx
+        self.objectives.append(dx**2 * float(np.sum(a / state.am[inside])))
         self.steps += 1
         if self.progress is not None:
             self.progress(step=self.steps, t=self.time, dt=dt, residual=residual)
@@ -275,7 +277,8 @@ _CONVERGED, _STOPPED, _WANDERING = "converged", "stopped", "wandering"
 
 
 class _Attempt:
-    """One PTC iteration from the initial surface; constructing it is its reset.
+    """One PTC iteration from a surface (the initial one, or with ``transient`` the surface
+    a wandering run reached, stepped in physical time); constructing it is its reset.
 
     ``iterate()`` runs it until it converges, must stop (limits, repeated unusable steps), or
     wanders while the run may still retry; ``state`` and ``reason`` then say where and why.
