@@ -1,7 +1,8 @@
 """The one home of number formatting in file names, so that ``1000`` and ``1e3`` are one file.
 
 Case names glue each field name to its value and separate fields with ``_``:
-``square_m0.5_ci1e3`` (LEM; ``long_m0.5_ci1e3_seed2`` a replicate with another seed),
+``square_m0.5_ci1e3`` (LEM; ``long_m0.5_ci1e3_seed2`` a replicate with another seed,
+``square_m0.5_ci1e3_dx0.25`` a run of the grid convergence study),
 ``square_m1_d0_seed2`` (LEM without diffusion), ``square_k0``
 (LEM without erosion),
 ``lattice30_gamma-0.5_max_seed1`` (OCN). Two formats exist:
@@ -69,17 +70,53 @@ def parse_number(text: str) -> float:
         raise ValueError(f"not a number in a case name: {text!r}") from exc
 
 
-def lem_case(domain: str, m: float, ci: float, seed: int | None = None) -> str:
+def lem_case(
+    domain: str, m: float, ci: float, seed: int | None = None, dx: float | None = None
+) -> str:
     """Case name of one LEM steady state, e.g. ``square_m0.5_ci1e3``; a replicate with another
-    seed of the same sweep carries it, e.g. ``long_m0.5_ci1e3_seed2``."""
+    seed of the same sweep carries it, e.g. ``long_m0.5_ci1e3_seed2``; a run of the grid
+    convergence study carries its node spacing [m], e.g. ``square_m0.5_ci1e3_dx0.25``
+    (:func:`parse_lem_case` reads every field back)."""
     if not _FIELD.match(domain):
         raise ValueError(f"domain name must be alphanumeric, got {domain!r}")
     name = f"{domain}_m{format_real(m)}_ci{format_ci(ci)}"
-    if seed is None:
-        return name
-    if isinstance(seed, bool) or int(seed) != seed or seed < 1:
-        raise ValueError(f"a replicate's seed must be a positive integer, got {seed!r}")
-    return f"{name}_seed{int(seed)}"
+    if seed is not None:
+        if isinstance(seed, bool) or int(seed) != seed or seed < 1:
+            raise ValueError(f"a replicate's seed must be a positive integer, got {seed!r}")
+        name += f"_seed{int(seed)}"
+    if dx is not None:
+        spacing = _finite(dx, "dx")
+        if isinstance(dx, bool) or spacing <= 0.0:
+            raise ValueError(f"dx must be a positive number of metres, got {dx!r}")
+        name += f"_dx{format_real(spacing)}"
+    return name
+
+
+_LEM_CASE = re.compile(
+    r"^(?P<domain>[A-Za-z][A-Za-z0-9]*)_m(?P<m>[^_]+)_ci(?P<ci>[^_]+)"
+    r"(?:_seed(?P<seed>[0-9]+))?(?:_dx(?P<dx>[^_]+))?$"
+)
+
+
+def parse_lem_case(name: str) -> dict[str, object]:
+    """The fields of a :func:`lem_case` name: ``domain``, ``m``, ``ci``, ``seed`` and ``dx``
+    (None when the name has none); ``lem_case(**parse_lem_case(n)) == n``.
+
+    Raises ValueError for a name :func:`lem_case` does not make.
+    """
+    found = _LEM_CASE.match(name)
+    if found is None:
+        raise ValueError(f"not a LEM case name: {name!r}")
+    fields = {
+        "domain": found["domain"],
+        "m": parse_number(found["m"]),
+        "ci": parse_number(found["ci"]),
+        "seed": int(found["seed"]) if found["seed"] is not None else None,
+        "dx": parse_number(found["dx"]) if found["dx"] is not None else None,
+    }
+    if lem_case(**fields) != name:  # e.g. ci1000 for ci1e3: not the canonical spelling
+        raise ValueError(f"not a canonical LEM case name: {name!r} ({lem_case(**fields)!r})")
+    return fields
 
 
 def lem_d0_case(domain: str, m: float, seed: int) -> str:

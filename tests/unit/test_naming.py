@@ -9,6 +9,7 @@ from landvar.naming import (
     lem_d0_case,
     lem_k0_case,
     ocn_case,
+    parse_lem_case,
     parse_number,
     stripe_case,
 )
@@ -85,3 +86,27 @@ def test_stripe_case_names_m_and_cells():
     assert stripe_case(0.5, 199) == "stripe_m0.5_n199"
     with pytest.raises(ValueError, match="cells"):
         stripe_case(1.0, 0)
+
+
+@pytest.mark.parametrize("dx", [2, 1.0, 0.5, 0.25, 0.125, 0.1, 1e-5, 3.7])
+@pytest.mark.parametrize("seed", [None, 2])
+def test_lem_case_round_trips_dx(dx, seed) -> None:
+    name = lem_case("square", 0.5, 1e3, seed=seed, dx=dx)
+    fields = parse_lem_case(name)
+    assert fields == {"domain": "square", "m": 0.5, "ci": 1e3, "seed": seed, "dx": float(dx)}
+    assert lem_case(**fields) == name
+
+
+def test_lem_case_dx_names() -> None:
+    assert lem_case("square", 0.5, 1e3, dx=0.25) == "square_m0.5_ci1e3_dx0.25"
+    assert lem_case("square", 1.5, 1e4, dx=1) == lem_case("square", 1.5, 1e4, dx=1.0)
+    assert lem_case("square", 1.5, 1e4, dx=1) == "square_m1.5_ci1e4_dx1"
+    # names without dx are unchanged, and read back with dx None
+    assert lem_case("square", 0.5, 1e3) == "square_m0.5_ci1e3"
+    assert parse_lem_case("long_m0.5_ci1e3_seed2")["dx"] is None
+    for bad in (0, -0.5, float("nan"), True):
+        with pytest.raises(ValueError, match="dx"):
+            lem_case("square", 0.5, 1e3, dx=bad)
+    for bad in ("square_m0.5_ci1000_dx1", "square_m0.5_ci1e3_dx1.0", "square_k0", "x_m0.5"):
+        with pytest.raises(ValueError, match="LEM case name"):
+            parse_lem_case(bad)
