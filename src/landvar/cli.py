@@ -37,6 +37,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         "stability_critical",
         "CI_cr(m) from the continuum and the discrete model, in one file",
     ),
+    "resolution": (
+        "resolution",
+        "grid convergence of one case: statistics at every dx, order and dx -> 0 limit",
+    ),
     "figure": ("figure", "render one of the paper's figures from landvar netCDF files"),
 }
 

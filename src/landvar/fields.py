@@ -522,6 +522,57 @@ STABILITY_CRITICAL = {
     ),
 }  # fmt: skip
 
+#: the statistics of ``landvar.resolution.statistics.STATISTICS``: units and long name
+RESOLUTION_STATISTICS = {
+    "mean_elevation": ("m", "trapezoid mean elevation sum(w h) / (Lx Ly)"),
+    "relief": ("m", "relief max(h) - min(h)"),
+    "hypsometric_integral": ("1", "hypsometric integral (mean - min) / (max - min)"),
+    "drainage_density": ("m-1", "channel length per area, D-infinity path dx / cos r per node"),
+    "valley_count": ("1", "runs of channel nodes along the ring l/10 in from the edges"),
+    "max_area_ratio": ("1", "largest specific catchment area a over the CI length l"),
+    "beta": ("1", "exponent beta of P(a >= x) fitted over a fixed range of a in m"),
+    "lattice_fraction": (
+        "1", "fraction of interior cells within one cell of a divide or a valley floor"
+    ),
+}  # fmt: skip
+
+#: ``landvar resolution``: one case's statistics on every grid and their dx -> 0 analysis
+RESOLUTION = {
+    **_fields(
+        {
+            "dx": (("grid",), "m", "node spacing of each grid (coarsest first)"),
+            "nx": (("grid",), "1", "number of node columns of each grid"),
+            "ny": (("grid",), "1", "number of node rows of each grid"),
+            "converged": (("grid",), "1", "1 if the grid's steady state reached its tolerance"),
+            "max_residual": (("grid",), "1", "final max|R|/U of the grid's steady state"),
+            "all_converged": ((), "1", "1 if every grid's steady state reached its tolerance"),
+            "reference_dx": ((), "m", "node spacing whose error against the limit is reported"),
+            "channel_threshold": ((), "m", "channel nodes have a >= this"),
+            "beta_x_min": ((), "m", "lower end of the exceedance fit range of a"),
+            "beta_x_max": ((), "m", "upper end of the exceedance fit range of a"),
+            "ring_distance": ((), "m", "distance of the valley-count ring from the edges"),
+            "length": ((), "m", "distance l between the h = 0 edges used in CI"),
+        }
+    ),
+    **_fields(
+        {
+            key: row
+            for name, (units, text) in RESOLUTION_STATISTICS.items()
+            for key, row in {
+                name: (("grid",), units, text),
+                f"{name}_order": ((), "1", f"observed order p of: {text}"),
+                f"{name}_limit": ((), units, f"Richardson dx -> 0 limit of: {text}"),
+                f"{name}_asymptotic": (
+                    (), "1", f"1 if the three finest grids are in the asymptotic range: {text}"
+                ),
+                f"{name}_reference_error": (
+                    (), "1", f"relative error of the reference grid against the limit: {text}"
+                ),
+            }.items()
+        }
+    ),
+}  # fmt: skip
+
 #: ``landvar_kind`` -> its table (parameter files hold attributes only)
 FIELDS: dict[str, dict[str, Field]] = {
     "lem-params": {},
@@ -534,6 +585,7 @@ FIELDS: dict[str, dict[str, Field]] = {
     "stability-discrete": STABILITY_DISCRETE,
     "stability-critical": STABILITY_CRITICAL,
     "routing": ROUTING,
+    "resolution": RESOLUTION,
 }
 
 #: what a file of a kind not in :data:`FIELDS` is annotated from

@@ -36,7 +36,7 @@ import xarray as xr
 
 import landvar
 from landvar import failpoints
-from landvar.fields import COMMON, FIELDS
+from landvar.fields import COMMON, FIELDS, RESOLUTION_STATISTICS
 
 #: Bump when the layout of landvar files changes incompatibly; readers refuse other versions.
 SCHEMA_VERSION = 1
@@ -496,6 +496,23 @@ LAYOUTS: dict[str, FileLayout] = {
         _params("lsa", "discrete"),
     ),
     # landvar route
+    # landvar resolution: one case's statistics on every grid, their order and limit
+    "resolution": FileLayout(
+        "landvar resolution",
+        _required(
+            "resolution",
+            "dx",
+            "converged",
+            "all_converged",
+            "reference_dx",
+            *(
+                f"{name}{suffix}"
+                for name in RESOLUTION_STATISTICS
+                for suffix in ("", "_order", "_limit", "_asymptotic", "_reference_error")
+            ),
+        ),
+        ("case",) + _params("m", "ci", "D", "U", "K", "length", "dx"),
+    ),
     "routing": FileLayout(
         "landvar route",
         _required(

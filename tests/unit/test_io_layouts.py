@@ -18,6 +18,9 @@ from landvar.cli import main
 
 LEM = ["--nx", "9", "--ny", "9", "--dx", "1", "--m", "0.5", "--ci", "10", "--D", "0.005"]
 LEM += ["--U", "0.01"]
+#: one case on a 16 m square at three dx, for `landvar resolution`
+SQUARE = ["--m", "0.5", "--ci", "10", "--D", "0.005", "--U", "0.01"]
+GRIDS = {"2": "9", "1": "17", "0.5": "33"}
 OCN = ["--nx", "9", "--ny", "9", "--gamma", "0.5", "--sense", "min", "--patience", "100"]
 
 
@@ -46,6 +49,15 @@ def files(tmp_path_factory) -> dict[str, Path]:
         ["stability-critical", "--lsa", f["stability-lsa"]]
         + ["--discrete", f["stability-discrete"], "--out", f["stability-critical"]],
     ]
+    grids = [root / f"square_dx{dx}.nc" for dx in GRIDS]
+    steps += [
+        ["lem", "--nx", n, "--ny", n, "--dx", dx, *SQUARE, "--out", path]
+        for (dx, n), path in zip(GRIDS.items(), grids, strict=True)
+    ]
+    steps.append(
+        ["resolution", "--lem", *grids, "--case", "square_m0.5_ci1e1"]
+        + ["--channel-threshold", "16", "--beta-range", "1", "8", "--out", f["resolution"]]
+    )
     for argv in steps:
         assert main([str(a) for a in argv]) == 0, argv
     f["diagnostics-ocn"] = diag_ocn
@@ -63,6 +75,7 @@ def test_every_kind_has_a_writer_and_a_layout(files) -> None:
         "stability-lsa",
         "stability-discrete",
         "stability-critical",
+        "resolution",
     }
     for name, path in files.items():
         ds = io.read_dataset(path, kind=_kind_of(name))  # the writer meets its own layout

@@ -9,7 +9,7 @@ Arrays in, numbers out; nothing here reads or writes files. Modules, one job eac
   of a sequence of values on three or more grids, and the error of one grid against it.
 """
 
-from landvar.resolution.richardson import Convergence, reference_error, richardson
+from landvar.resolution.richardson import Convergence, analyse, reference_error, richardson
 from landvar.resolution.statistics import (
     JUDGED,
     STATISTICS,
@@ -22,6 +22,7 @@ __all__ = [
     "STATISTICS",
     "Convergence",
     "StatisticsSettings",
+    "analyse",
     "reference_error",
     "richardson",
     "steady_state_statistics",

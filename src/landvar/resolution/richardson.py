@@ -31,7 +31,7 @@ Grids coarser than the three finest do not enter the estimate.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -167,3 +167,32 @@ def reference_error(
     if limit == 0.0:
         return 0.0 if value == 0.0 else math.inf
     return abs(value - limit) / abs(limit)
+
+
+def analyse(
+    dx: Sequence[float],
+    values: Mapping[str, Sequence[float]],
+    reference_dx: float,
+    order_range: tuple[float, float] = ORDER_RANGE,
+) -> dict[str, tuple[Convergence, float]]:
+    """:func:`richardson` and :func:`reference_error` of every statistic of one case.
+
+    Parameters
+    ----------
+    dx : sequence of float
+        Grid spacings [m].
+    values : mapping of str to sequence of float
+        Statistic name -> its value on each grid (same order as ``dx``).
+    reference_dx : float
+        The grid whose error against the limit is reported [m] (one of ``dx``).
+
+    Returns
+    -------
+    dict
+        Statistic name -> (its Convergence, the reference grid's relative error).
+    """
+    out = {}
+    for name, series in values.items():
+        result = richardson(dx, series, order_range)
+        out[name] = (result, reference_error(dx, series, reference_dx, result))
+    return out
