@@ -11,6 +11,7 @@ from landvar.variational.claims import (
     CORRECTED,
     INCONCLUSIVE,
     NOT_MEASURED,
+    PER_CASE,
     REGISTRY,
     REPRODUCED,
     evaluate,
@@ -84,7 +85,10 @@ def test_registry_covers_issue_claims():
         "tendency-to-optimum",
     }
     assert len(ids) == len(REGISTRY)
-    for c in REGISTRY:
+    # the claims with one row per case of a study
+    templates = {template.id for template, _ in PER_CASE}
+    assert templates >= {"grid-resolution"} and not templates & ids
+    for c in (*REGISTRY, *(template for template, _ in PER_CASE)):
         assert c.statement and c.where and c.method and c.tolerance_text
         assert (c.corrected_statement is None) == (c.corrected_tolerance is None)
 
@@ -483,12 +487,12 @@ def test_markdown_and_records():
     lines = md.splitlines()
     assert lines[0] == "| Claim | Paper | Measured | Tolerance | Verdict |"
     table = [ln for ln in lines if ln.startswith("| **")]
-    assert len(table) == len(REGISTRY)
+    assert len(table) == len(REGISTRY) + len(PER_CASE)  # a study without cases: one row
     for ln in table:  # five cells each: pipes inside cells are escaped
         assert ln.replace("\\|", "").count("|") == 6
     assert "**reproduced**" in md and "**corrected**" in md and "**not measured**" in md
     recs = rows_to_records(rows)
-    assert [r["id"] for r in recs] == [c.id for c in REGISTRY]
+    assert [r["id"] for r in recs] == [c.id for c in REGISTRY] + [t.id for t, _ in PER_CASE]
     assert recs[0]["verdict"] == REPRODUCED and recs[0]["measured_value"] == pytest.approx(3e-9)
 
 

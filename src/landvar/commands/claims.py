@@ -20,18 +20,24 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="channelization threshold: `landvar stability-critical`'s file (continuum and "
         "discrete) or `landvar stability-lsa`'s (continuum only)",
     )
+    parser.add_argument(
+        "--resolution",
+        nargs="+",
+        default=[],
+        help="grid convergence: `landvar resolution` files (one row per case)",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     # Every check first: output paths, the inputs (each once, each a complete diagnostics file)
-    every_input = args.diagnostics + ([args.stability] if args.stability else [])
+    every_input = args.diagnostics + ([args.stability] if args.stability else []) + args.resolution
     inputs.check_output(args.out, inputs=every_input)
     if args.markdown:
         inputs.check_output(args.markdown, "--markdown", inputs=every_input)
         if inputs.same_file(Path(args.out), Path(args.markdown)):
             raise ValueError(f"--markdown {args.markdown}: is the --out file too")
     seen: set[str] = set()
-    for path in args.diagnostics:
+    for path in args.diagnostics + args.resolution:
         key = str(Path(path).resolve())
         if key in seen:
             raise ValueError(f"{path}: given twice (each run must count once)")
@@ -67,6 +73,12 @@ def run(args: argparse.Namespace) -> int:
         )
         record = {name: np.asarray(var.values) for name, var in lsa.variables.items()}
         diags.append({**record, "kind": "stability-lsa"})
+    studies = [inputs.read(p, kind="resolution", option="--resolution") for p in args.resolution]
+    for ds in studies:
+        # every grid is kept, converged or not: the row says when one did not
+        record = {name: np.asarray(var.values) for name, var in ds.variables.items()}
+        reasons = {k: str(v) for k, v in ds.attrs.items() if k.endswith("_reason")}
+        diags.append({**record, **reasons, "kind": "resolution", "case": str(ds.attrs["case"])})
     rows = evaluate(diags)
     records = rows_to_records(rows)
     columns = {}
@@ -83,6 +95,11 @@ def run(args: argparse.Namespace) -> int:
     if args.stability:
         table_inputs["stability"] = str(args.stability)
         table_inputs["stability_params_sha256"] = str(lsa.attrs.get("params_sha256"))
+    if args.resolution:
+        table_inputs["resolution"] = " ".join(str(p) for p in args.resolution)
+        table_inputs["resolution_params_sha256"] = " ".join(
+            str(d.attrs.get("params_sha256")) for d in studies
+        )
     ds = io.attach_parameters(ds, table_inputs)
     ds.attrs["excluded_unconverged"] = "; ".join(excluded) or "none"
     counts = {}

@@ -18,7 +18,8 @@ Verdicts (:func:`verdict`):
 
 Modules: :mod:`.model` (Claim, Measurement, Row, verdicts), :mod:`.select` (which runs a claim
 reads), one module of measures per family (:mod:`.identities`, :mod:`.variations`,
-:mod:`.networks`, :mod:`.profiles`, :mod:`.stability`), :mod:`.registry` (the claims and
+:mod:`.networks`, :mod:`.profiles`, :mod:`.stability`, :mod:`.channels`, :mod:`.resolution`
+with one row per case of the grid convergence study), :mod:`.registry` (the claims and
 :func:`evaluate`) and :mod:`.render` (Markdown and records).
 
 """
@@ -37,8 +38,9 @@ from landvar.variational.claims.model import (
 )
 from landvar.variational.claims.networks import fit_range_betas
 from landvar.variational.claims.profiles import unchannelled_fullness, unchannelled_profile
-from landvar.variational.claims.registry import REGISTRY, evaluate
+from landvar.variational.claims.registry import PER_CASE, REGISTRY, evaluate
 from landvar.variational.claims.render import render_markdown, rows_to_records
+from landvar.variational.claims.resolution import RESOLVED_ERROR
 from landvar.variational.claims.select import (
     FIT_RANGE_VARIANTS,
     MIN_FIT_DECADES,
@@ -54,8 +56,10 @@ __all__ = [
     "MIN_FIT_DECADES",
     "NEGLIGIBLE_DIFFUSION_SHARE",
     "NOT_MEASURED",
+    "PER_CASE",
     "REGISTRY",
     "REPRODUCED",
+    "RESOLVED_ERROR",
     "Claim",
     "Diagnostics",
     "Measurement",

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 
 from landvar.variational.claims.channels import (
     ONSET_FACTOR,
@@ -39,6 +39,7 @@ from landvar.variational.claims.profiles import (
     measure_fig6,
     measure_fig6_relief,
 )
+from landvar.variational.claims.resolution import GRID_RESOLUTION, resolution_claims
 from landvar.variational.claims.select import (
     _D0_ONLY,
     _NEGL,
@@ -468,10 +469,18 @@ REGISTRY: tuple[Claim, ...] = (
 )
 
 
+#: claims measured once per case of a study: (template, expansion into one claim per case
+#: found in the diagnostics). Without any case the template gives one row, ``not measured``.
+PER_CASE: tuple[tuple[Claim, Callable[[Diagnostics, Claim], list[Claim]]], ...] = (
+    (GRID_RESOLUTION, resolution_claims),
+)
+
+
 def evaluate(
     diagnostics: Diagnostics,
     registry: Sequence[Claim] = REGISTRY,
     tolerances: Mapping[str, float] | None = None,
+    per_case: Sequence[tuple[Claim, Callable[[Diagnostics, Claim], list[Claim]]]] = PER_CASE,
 ) -> list[Row]:
     """Measure every claim of ``registry`` on ``diagnostics``.
 
@@ -482,10 +491,13 @@ def evaluate(
     registry : sequence of Claim
         Claims to evaluate (default :data:`REGISTRY`).
     tolerances : mapping, optional
-        Tolerance overrides by claim id (e.g. from the pipeline config).
+        Tolerance overrides by claim id (e.g. from the pipeline config); a template's id
+        overrides every one of its cases.
+    per_case : sequence of (Claim, expansion)
+        Claims with one row per case of a study (default :data:`PER_CASE`), after the registry's.
     """
     tolerances = dict(tolerances or {})
-    known = {c.id for c in registry}
+    known = {c.id for c in registry} | {template.id for template, _ in per_case}
     unknown = set(tolerances) - known
     if unknown:
         raise ValueError(f"tolerances for unknown claims: {sorted(unknown)}")
@@ -494,4 +506,9 @@ def evaluate(
         if claim.id in tolerances:
             claim = dataclasses.replace(claim, tolerance=float(tolerances[claim.id]))
         rows.append(Row(claim, claim.measure(diagnostics, claim)))
+    for template, expand in per_case:
+        if template.id in tolerances:
+            template = dataclasses.replace(template, tolerance=float(tolerances[template.id]))
+        for claim in expand(diagnostics, template) or [template]:
+            rows.append(Row(claim, claim.measure(diagnostics, claim)))
     return rows
