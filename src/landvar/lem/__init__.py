@@ -14,8 +14,10 @@ when the residual of the steady-state equation satisfies ``max|R| <= tol * U``.
 
 from landvar.lem.params import LEMParams
 from landvar.lem.policy import SolverPolicy
+from landvar.lem.recurrence import Recurrence, TrajectorySketch
 from landvar.lem.result import LEMResult, params_from_dataset
 from landvar.lem.solver import (
+    evolve,
     initial_surface,
     routed_residual,
     solve_steady_state,
@@ -26,8 +28,11 @@ from landvar.lem.spectrum import Spectrum, steady_state_spectrum
 __all__ = [
     "LEMParams",
     "LEMResult",
+    "Recurrence",
     "SolverPolicy",
     "Spectrum",
+    "TrajectorySketch",
+    "evolve",
     "initial_surface",
     "params_from_dataset",
     "routed_residual",

@@ -166,11 +166,16 @@ class _Run:
     """What outlives an attempt: histories, counters, limits, progress reports."""
 
     def __init__(
-        self, params: LEMParams, progress: ProgressCallback | None, policy: SolverPolicy
+        self,
+        params: LEMParams,
+        progress: ProgressCallback | None,
+        policy: SolverPolicy,
+        observe: Callable[[NDArray[np.float64]], None] | None = None,
     ) -> None:
         self.params = params
         self.policy = policy
         self.progress = progress
+        self.observe = observe  # sees each accepted surface (flat, read-only use)
         self.start = time.monotonic()
         self.residuals: list[float] = []
         self.dts: list[float] = []
@@ -196,6 +201,8 @@ class _Run:
         a = state.area[inside] / dx
         self.objectives.append(dx**2 * float(np.sum(a / state.am[inside])))
         self.steps += 1
+        if self.observe is not None:
+            self.observe(state.h)
         if self.progress is not None:
             self.progress(step=self.steps, t=self.time, dt=dt, residual=residual)
 
@@ -634,3 +641,62 @@ def solve_steady_state(
     if params.D == 0:
         return _solve_d0(params, h0, run)
     return _solve_ptc(params, h0, run)
+
+
+def evolve(
+    params: LEMParams,
+    initial: ArrayLike,
+    dt: float,
+    progress: ProgressCallback | None = None,
+    observe: Callable[[NDArray[np.float64]], None] | None = None,
+    initial_grid: RasterGrid | None = None,
+) -> LEMResult:
+    """The landscape's evolution in physical time from ``initial``, at a fixed step ``dt``.
+
+    The step is the one of the solver's physical-time phase (module docstring, item 5):
+    backward Euler on ``dh/dt = D lap h - K a^m S + U`` with the facets and areas of the
+    previous surface (lagged one step, so first-order accurate in dt), the routing
+    recomputed after every step, the linear systems solved as in the PTC. It runs until
+    ``params.max_steps`` steps or ``params.max_wall_time`` have passed, or the steady-state
+    test ``max|R| <= tol * U`` passes.
+
+    Parameters
+    ----------
+    params : LEMParams
+        Model, grid and limits (``max_steps`` is the number of steps to take); ``K, D > 0``.
+    initial : array_like, shape (ny, nx)
+        Surface at t = 0 [m]; edge values are set to 0.
+    dt : float
+        Time step [yr], > 0 and below the Newton regime of :class:`SolverPolicy`.
+    progress : callable, optional
+        As for :func:`solve_steady_state`.
+    observe : callable, optional
+        Called after every step with the new surface (flat, node order of ``params.grid``);
+        it must not modify it (copy what it keeps).
+    initial_grid : RasterGrid, optional
+        The grid ``initial`` lives on, if not ``params.grid`` (bilinear interpolation).
+
+    Returns
+    -------
+    LEMResult
+        The surface at the end; ``time`` the time evolved [yr], ``residual_history`` and
+        ``dt_history`` per step, ``converged`` whether it ended at a steady state.
+    """
+    if not isinstance(params, LEMParams):
+        raise ValueError(f"params must be a LEMParams, got {type(params).__name__}")
+    if params.K == 0 or params.D == 0:
+        raise ValueError("evolve needs K > 0 and D > 0 (K = 0 or D = 0 have no transient here)")
+    fraction = float(dt) / params.relaxation_time()
+    if not (math.isfinite(fraction) and fraction > 0):
+        raise ValueError(f"dt must be a positive number of years, got {dt!r}")
+    policy = SolverPolicy(transient_dt=fraction)  # validates dt against the Newton regime
+    run = _Run(params, progress, policy, observe)
+    ops = Operators.build(params.grid)
+    h0 = _initial(params, initial, initial_grid)
+    attempt = _Attempt(run, ops, h0, policy.forcing_factor_wander, transient=True)
+    if attempt.converged:
+        return run.result(
+            attempt.state, True, "initial state already satisfies the tolerance", "ptc"
+        )
+    outcome = attempt.iterate()
+    return run.result(attempt.state, outcome == _CONVERGED, attempt.reason, "ptc")
