@@ -21,6 +21,7 @@ approach (every lag then spans a share of the whole excursion) or for irregular 
 from __future__ import annotations
 
 import math
+from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -57,14 +58,18 @@ class TrajectorySketch:
         Rows of the projection (the sketch's length), >= 1.
     seed : int
         Seed of the projection (numpy ``default_rng``): the same seed gives the same misfits.
+    keep : int, optional
+        Keep only the last ``keep`` sketches (default: all).
     """
 
-    def __init__(self, size: int, rows: int = 8, seed: int = 0) -> None:
-        if int(size) < 1 or int(rows) < 1:
-            raise ValueError(f"size and rows must be >= 1, got {size!r} and {rows!r}")
+    def __init__(self, size: int, rows: int = 8, seed: int = 0, keep: int | None = None) -> None:
+        if int(size) < 1 or int(rows) < 1 or (keep is not None and int(keep) < 1):
+            raise ValueError(f"size, rows and keep must be >= 1, got {size!r}, {rows!r}, {keep!r}")
         rng = np.random.default_rng(seed)
         self._projection = rng.standard_normal((int(rows), int(size))) / math.sqrt(rows)
-        self._sketches: list[NDArray[np.float64]] = []
+        self._sketches: deque[NDArray[np.float64]] = deque(
+            maxlen=None if keep is None else int(keep)
+        )
 
     def __len__(self) -> int:
         return len(self._sketches)
@@ -80,16 +85,7 @@ class TrajectorySketch:
 
     def misfit(self, lag: int, repeats: int = 2) -> Recurrence:
         """``misfit(lag)`` over the last ``(repeats + 1) * lag`` sketches."""
-        span_length = (int(repeats) + 1) * int(lag)
-        if lag < 1 or repeats < 1 or span_length > len(self):
-            raise ValueError(
-                f"lag {lag} with {repeats} repeats needs {span_length} sketches, have {len(self)}"
-            )
-        span = np.array(self._sketches[-span_length:])
-        difference = float(np.linalg.norm(span[lag:] - span[:-lag], axis=1).max())
-        excursion = float(np.linalg.norm(span - span.mean(axis=0), axis=1).max())
-        misfit = difference / excursion if excursion > 0 else math.inf
-        return Recurrence(lag=int(lag), misfit=misfit, excursion=excursion)
+        return _misfit(np.array(self._sketches), int(lag), int(repeats))
 
     def recurrence(self, min_lag: int = 2, repeats: int = 2) -> Recurrence | None:
         """The fundamental lag in ``[min_lag, len / (repeats + 1)]``, or None if the trajectory
@@ -100,8 +96,23 @@ class TrajectorySketch:
         round-off of an exact repetition), not the lag of least misfit.
         """
         longest = len(self) // (int(repeats) + 1)
-        candidates = [self.misfit(lag, repeats) for lag in range(max(int(min_lag), 1), longest + 1)]
-        if not candidates:
+        lags = range(max(int(min_lag), 1), longest + 1)
+        if not lags:
             return None
+        sketches = np.array(self._sketches)
+        candidates = [_misfit(sketches, lag, int(repeats)) for lag in lags]
         least = min(c.misfit for c in candidates)
         return next(c for c in candidates if c.misfit <= 2.0 * least + 1e-9)
+
+
+def _misfit(sketches: NDArray[np.float64], lag: int, repeats: int) -> Recurrence:
+    span_length = (repeats + 1) * lag
+    if lag < 1 or repeats < 1 or span_length > len(sketches):
+        raise ValueError(
+            f"lag {lag} with {repeats} repeats needs {span_length} sketches, have {len(sketches)}"
+        )
+    span = sketches[-span_length:]
+    difference = float(np.linalg.norm(span[lag:] - span[:-lag], axis=1).max())
+    excursion = float(np.linalg.norm(span - span.mean(axis=0), axis=1).max())
+    misfit = difference / excursion if excursion > 0 else math.inf
+    return Recurrence(lag=lag, misfit=misfit, excursion=excursion)
