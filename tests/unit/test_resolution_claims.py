@@ -85,3 +85,12 @@ def test_unconverged_grid_is_inconclusive():
     assert row.verdict == INCONCLUSIVE
     assert "not every grid converged (0.5 m)" in row.measurement.summary
     assert "not trusted" in row.measurement.note
+
+
+def test_statement_names_the_reference_grid():
+    (row,) = rows(record()).values()
+    assert "The paper's 1 m grid resolves" in row.claim.statement
+    other = record(case="small_m0.5_ci1e3")
+    other["reference_dx"] = np.array(2.0)
+    (row,) = rows(other).values()
+    assert row.claim.statement.startswith("small_m0.5_ci1e3: The 2 m grid resolves")

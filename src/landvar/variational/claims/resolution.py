@@ -147,11 +147,14 @@ def resolution_claims(diags: Diagnostics, template: Claim = GRID_RESOLUTION) -> 
     claims = []
     for d in _records(diags):
         case = str(d.get("case"))
+        reference = _num(d, "reference_dx")
+        grid = "The paper's 1 m grid" if reference == 1.0 else f"The {_g(reference)} m grid"
         claims.append(
             dataclasses.replace(
                 template,
                 id=f"{template.id}-{case}",
-                statement=f"{case}: {template.statement}",
+                statement=f"{case}: {grid} resolves this steady state: its statistics are "
+                "those of the continuum steady state.",
                 measure=partial(measure_grid_resolution, case=case),
             )
         )
