@@ -6,7 +6,9 @@
 #   results/params/lem/<domain>_m<m>_d0_seed<s>.nc  D = 0 runs
 #   results/lem/<case>.nc                           steady states
 #   results/params/ocn/<lattice>_gamma<g>_<min|max>_seed<s>.nc, results/ocn/<net>.nc
+#   results/params/lem/<domain>_m<m>_ci<ci>_dx<dx>.nc  runs of the grid convergence study
 #   results/diagnostics/<case>.nc                   variational diagnostics of one steady state
+#   results/resolution/<domain>_m<m>_ci<ci>.nc      one case's grid convergence analysis
 #   results/claims.nc, figures/claims.md            the claims table
 #   figures/fig<N>_<slug>.{pdf,png}                 the paper's figures
 #   figures/figS<N>_<slug>.{pdf,png}                supplementary figures (variational checks)
@@ -40,6 +42,7 @@ include: "workflow/rules/lem.smk"
 include: "workflow/rules/ocn.smk"
 include: "workflow/rules/diagnostics.smk"
 include: "workflow/rules/stability.smk"
+include: "workflow/rules/resolution.smk"
 include: "workflow/rules/figures.smk"
 
 

@@ -94,6 +94,21 @@ stability:
     scan: [0.3, 0.6, 0.02] # one-wavelength stripes 0.3 l ... 0.6 l, 2 m apart
     t_end_curve: 0.3
 
+# Grid convergence (issue 15, figS5, claims rows grid-resolution-<case>): each case on the
+# square's 100 m x 100 m with its l = 100 m at every dx, D, U, K and the seed as in the
+# sweeps; each finer run starts from the next coarser steady state. The default stays cheap:
+# dx = 2, 1, 0.5 m (51², 101², 201²) took 26 s, 7 s and 25 s on this machine (one core, m = 0.5,
+# CI = 1e3, each converged); at dx = 0.25 m (401²) this case does not converge (docs/solver.md).
+# The full study (dx down to 0.125 m, four cases) is config/convergence.yaml, for the cluster.
+resolution:
+  domain: square
+  dx: [2.0, 1.0, 0.5]
+  cases:
+    - { m: 0.5, ci: 1000 } # l_D = l CI^(-1/(m+1)) = 1 m: one cell of the paper's grid
+  channel_threshold: 100.0 # a >= l: at least two-fold converging flow (unchannelled a <= l/2)
+  beta_range: [4.0, 50.0] # [m]: two cells of the coarsest grid to l/2
+  reference_dx: 1.0 # the paper's grid
+
 figures:
   formats: [pdf, png]
   dpi: 200
@@ -111,10 +126,11 @@ figures:
   # Supplementary figures of the variational checks (science notes §5-6), from the diagnostics:
   # S1 identity residuals of every run, S2 second variation of J2 (D = 0 and nearly so runs),
   # S3 dual-test reroutes (same runs and the OCNs), S4 the K = 0 functionals (k0 run),
-  # S6 the channelization threshold (stability.continuum).
+  # S5 the grid convergence (resolution), S6 the channelization threshold (stability.continuum).
   supplementary:
     - figS1_identity_residuals
     - figS2_second_variation
     - figS3_dual_perturbations
     - figS4_k0_functional
+    - figS5_grid_convergence
     - figS6_channelization_threshold

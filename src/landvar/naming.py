@@ -163,6 +163,7 @@ FIGURES = {
     "figS2": "figS2_second_variation",
     "figS3": "figS3_dual_perturbations",
     "figS4": "figS4_k0_functional",
+    "figS5": "figS5_grid_convergence",
     "figS6": "figS6_channelization_threshold",
 }
 

@@ -58,6 +58,7 @@ def same(a, b) -> bool:
 LEM = "landvar.lem.params.LEMParams"
 OCN = "landvar.ocn.params.OCNParams"
 THRESHOLD = "landvar.stability.discrete.stripe_threshold"
+STATS = "landvar.resolution.statistics.StatisticsSettings"
 
 
 def source_value(kind: str, where: str, name: str):
@@ -95,6 +96,9 @@ CASES = [
     ("figures.dpi", ("option", "figure", "dpi")),
     ("figures.fig6.x_range", ("option", "figure", "x_range")),
     ("figures.fig6.fields_ci", ("option", "figure", "fields_ci")),
+    ("resolution.reference_dx", ("option", "resolution", "reference_dx")),
+    ("resolution.ring_fraction", ("option", "resolution", "ring_fraction")),
+    ("resolution.ring_fraction", ("field", STATS, "ring_fraction")),
 ]
 
 

@@ -93,3 +93,16 @@ def test_bad_inputs(grids, tmp_path, capsys):
         err = capsys.readouterr().err
         assert message in err and err.count("\n") == 1, err
         assert not Path(out).exists()
+
+
+def test_figure_s5(grids, tmp_path, capsys):
+    res = tmp_path / "res.nc"
+    assert main(["resolution", "--lem", *map(str, grids), *OPTIONS, "--out", str(res)]) == 0
+    out = tmp_path / "figS5"
+    argv = ["figure", "figS5", *map(str, grids), str(res), "--out", str(out)]
+    assert main([*argv, "--formats", "png", "--dpi", "50"]) == 0
+    assert (tmp_path / "figS5.png").stat().st_size > 0
+    # a resolution file whose grids are not all given is refused, naming the missing one
+    missing = ["figure", "figS5", *map(str, grids[:2]), str(res), "--out", str(tmp_path / "x")]
+    assert main([*missing, "--formats", "png"]) == 1
+    assert f"its grid {grids[2]} is not among the inputs" in capsys.readouterr().err

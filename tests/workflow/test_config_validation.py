@@ -349,6 +349,77 @@ CASES = [
         ("stability.discrete.runs[0].m", "1.0", "stability.continuum.m"),
         setter("stability", "discrete", "runs", [{"cells": 19, "m": [1.0]}]),
     ),
+    # --- the resolution block
+    Case(
+        "resolution-unknown-key",
+        ("resolution.dxs", "unknown key"),
+        setter("resolution", "dxs", [1.0]),
+    ),
+    Case(
+        "resolution-unknown-solver-key",
+        ("resolution.solver.tolerance", "unknown key"),
+        setter("resolution", "solver", {"tolerance": 1e-3}),
+    ),
+    Case(
+        "resolution-domain-unknown",
+        ("resolution.domain", "'nowhere'"),
+        setter("resolution", "domain", "nowhere"),
+    ),
+    Case(
+        "resolution-two-dx",
+        ("resolution.dx", "[4.0, 2.0]"),
+        setter("resolution", "dx", [4.0, 2.0]),
+    ),
+    Case(
+        "resolution-dx-not-dividing",
+        ("resolution.dx", "3 m", "40 m x extent"),
+        setter("resolution", "dx", [4.0, 3.0, 2.0]),
+    ),
+    Case(
+        "resolution-dx-negative",
+        ("resolution.dx[1]", "-2"),
+        setter("resolution", "dx", [4.0, -2.0, 1.0]),
+    ),
+    Case(
+        "resolution-no-ring",
+        ("resolution.dx", "at 20 m", "no ring"),
+        setter("resolution", "dx", [20.0, 4.0, 2.0]),
+    ),
+    Case(
+        "resolution-reference-not-run",
+        ("resolution.reference_dx = 0.5", "not one of resolution.dx"),
+        setter("resolution", "reference_dx", 0.5),
+    ),
+    Case(
+        "resolution-beta-range-reversed",
+        ("resolution.beta_range", "[20.0, 8.0]"),
+        setter("resolution", "beta_range", [20.0, 8.0]),
+    ),
+    Case(
+        "resolution-case-no-m",
+        ("resolution.cases[0]", "'m'"),
+        setter("resolution", "cases", [{"ci": 1000}]),
+    ),
+    Case(
+        "resolution-case-twice",
+        ("resolution.cases", "small_m0.5_ci1e3_dx4", "listed twice"),
+        setter("resolution", "cases", [{"m": 0.5, "ci": 1000}, {"m": 0.5, "ci": 1e3}]),
+    ),
+    Case(
+        "resolution-ci-no-short-name",
+        ("resolution.cases", "1234.56789012345"),
+        setter("resolution", "cases", [{"m": 0.5, "ci": 1234.56789012345}]),
+    ),
+    Case(
+        "resolution-ring-fraction-half",
+        ("resolution.ring_fraction", "0.5"),
+        setter("resolution", "ring_fraction", 0.5),
+    ),
+    Case(
+        "figS5-without-resolution",
+        ("figS5_grid_convergence", "resolution"),
+        deleter("resolution"),
+    ),
     # --- grids too large for one job (landvar.resources)
     Case(
         "lem-grid-huge",

@@ -63,13 +63,41 @@ def test_dry_run_lists_the_expected_jobs(tmp_path: Path) -> None:
     n_d0 = len(cfg["lem"]["d0"]["m"]) * len(cfg["lem"]["d0"]["seeds"])
     n_lem = n_sweep + n_d0 + 1  # + the K = 0 run
     n_ocn = len(cfg["ocn"]["runs"])
-    assert counts["lem_params"] == counts["lem_steady_state"] == counts["diagnose_lem"] == n_lem
+    # the resolution study: each case at every dx, run but not diagnosed, one analysis per case
+    n_cases = len(cfg["resolution"]["cases"])
+    n_res = n_cases * len(cfg["resolution"]["dx"])
+    assert counts["lem_params"] == counts["lem_steady_state"] == n_lem + n_res
+    assert counts["diagnose_lem"] == n_lem
+    assert counts["resolution_analysis"] == n_cases
     assert counts["ocn_params"] == counts["ocn_optimise"] == counts["diagnose_ocn"] == n_ocn
     n_stripe = sum(len(r["m"]) for r in cfg["stability"]["discrete"]["runs"])
     assert counts["stability_discrete"] == n_stripe
-    for rule in ("claims_table", "stability_lsa", "stability_critical", *FIGURE_RULES, "all"):
+    singles = ("claims_table", "stability_lsa", "stability_critical", *FIGURE_RULES, "all")
+    for rule in singles:
         assert counts[rule] == 1, rule
-    assert sum(counts.values()) == 3 * n_lem + 3 * n_ocn + n_stripe + 15
+    assert sum(counts.values()) == (
+        3 * n_lem + 2 * n_res + n_cases + 3 * n_ocn + n_stripe + len(singles)
+    )
+
+
+def test_resolution_runs_are_sequenced_coarse_to_fine(tmp_path: Path) -> None:
+    """Each finer run of a resolution case starts from the next coarser steady state (lem
+    --initial, the sweeps' grid sequencing); the coarsest from the seeded random surface."""
+    cfg = tiny_config()
+    work = make_workdir(tmp_path, cfg)
+    domain, (case,) = cfg["resolution"]["domain"], cfg["resolution"]["cases"]
+    target = f"results/resolution/{domain}_m{case['m']:g}_ci1e3.nc"
+    text = snakemake(work, "-n", "--cores", "1", "-p", target).stdout
+    names = [f"{domain}_m{case['m']:g}_ci1e3_dx{dx:g}" for dx in cfg["resolution"]["dx"]]
+    lem_lines = {
+        name: next(ln for ln in text.splitlines() if f"--out results/lem/{name}.nc" in ln)
+        for name in names
+    }
+    assert "--initial" not in lem_lines[names[0]]
+    for coarse, fine in zip(names[:-1], names[1:], strict=True):
+        assert f"--initial results/lem/{coarse}.nc" in lem_lines[fine]
+    analysis = next(ln for ln in text.splitlines() if "landvar resolution" in ln)
+    assert all(f"results/lem/{n}.nc" in analysis for n in names)
 
 
 def test_extra_seeds_add_replicates_the_claims_read_and_the_figures_do_not(tmp_path: Path) -> None:
@@ -157,6 +185,13 @@ def test_full_run_outputs(finished_run: Path) -> None:
             assert figure.stat().st_size > 1000, figure
     claims = (finished_run / "figures" / "claims.md").read_text()
     assert "| Claim | Paper | Measured | Tolerance | Verdict |" in claims
+    # one grid-resolution row per case of the resolution block, measured from its file
+    (case,) = cfg["resolution"]["cases"]
+    study = f"{cfg['resolution']['domain']}_m{case['m']:g}_ci1e3"
+    row = next(line for line in claims.splitlines() if f"**grid-resolution-{study}**" in line)
+    assert "not measured" not in row, row
+    ds = io.read_dataset(finished_run / "results" / "resolution" / f"{study}.nc", kind="resolution")
+    assert ds["dx"].values.tolist() == sorted(cfg["resolution"]["dx"], reverse=True)
     # the stability rows are measured from the continuum analysis and the steady states' spectra
     for claim in ("steady-states-stable", "ci-critical-trend"):
         row = next(line for line in claims.splitlines() if f"**{claim}**" in line)

@@ -94,6 +94,36 @@ if _stripe:
         _stripe["bracket"][0] < _stripe["bracket"][1],
         f"stability.discrete.bracket = {_stripe['bracket']}: need low < high",
     )
+_study = config.get("resolution")
+if _study:
+    _require(
+        _study["domain"] in config["domains"],
+        f"resolution.domain = {_study['domain']!r}: not a key of domains",
+    )
+    _dom = config["domains"][_study["domain"]]
+    _res_extent = ((_dom["nx"] - 1) * _dom["dx"], (_dom["ny"] - 1) * _dom["dx"])
+    for _dx in _study["dx"]:
+        for _axis, _span in zip(("x", "y"), _res_extent):
+            _cells = _span / _dx
+            _require(
+                abs(_cells - round(_cells)) <= 1e-9 * _cells and round(_cells) >= 2,
+                f"resolution.dx: {_dx:g} m does not divide the {_span:g} m {_axis} extent of"
+                f" domain {_study['domain']!r} into two or more cells",
+            )
+        _ring = round(_study["ring_fraction"] * _dom["length"] / _dx)
+        _require(
+            _ring >= 1 and all(2 * _ring < round(_span / _dx) for _span in _res_extent),
+            f"resolution.dx: at {_dx:g} m the ring {_study['ring_fraction']:g} l in from the"
+            f" edges of domain {_study['domain']!r} is no ring of nodes",
+        )
+    _require(
+        any(abs(_dx - _study["reference_dx"]) <= 1e-9 * _dx for _dx in _study["dx"]),
+        f"resolution.reference_dx = {_study['reference_dx']:g}: not one of resolution.dx",
+    )
+    _require(
+        _study["beta_range"][0] < _study["beta_range"][1],
+        f"resolution.beta_range = {_study['beta_range']}: need low < high",
+    )
 for _i, _run in enumerate(config["ocn"]["runs"]):
     _require(
         _run["lattice"] in config["ocn"]["lattices"],
@@ -187,6 +217,48 @@ def _lem_cases():
     return cases
 
 
+def _resolution_cases():
+    """case name -> parameters of every run of the resolution study: each (m, ci) of
+    resolution.cases at each dx, on the extent and l of resolution.domain, D, U and the seed of
+    the sweeps. Each run but the coarsest starts from the next coarser one (``initial_case``,
+    the grid sequencing of ``lem --initial``). Marked ``study``: not diagnosed, not in the
+    figures and claims of the sweeps."""
+    if not _study:
+        return {}
+    domain = config["domains"][_study["domain"]]
+    solver = {**config["lem"]["solver"], **_study.get("solver", {})}
+    cases = {}
+    for entry in _study["cases"]:
+        coarser = None
+        for dx in sorted(_study["dx"], reverse=True):
+            try:
+                name = lem_case(_study["domain"], entry["m"], entry["ci"], dx=dx)
+            except ValueError as exc:
+                config_error(f"resolution.cases: ci = {entry['ci']!r}: {exc}")
+            _require(name not in cases, f"resolution.cases: {name} is listed twice")
+            cases[name] = dict(
+                name=name,
+                sweeps=[],
+                study="resolution",
+                domain=_study["domain"],
+                m=float(entry["m"]),
+                ci=float(entry["ci"]),
+                D=config["lem"]["D"],
+                K=None,
+                U=config["lem"]["U"],
+                seed=config["seed"],
+                nx=round((domain["nx"] - 1) * domain["dx"] / dx) + 1,
+                ny=round((domain["ny"] - 1) * domain["dx"] / dx) + 1,
+                dx=float(dx),
+                length=domain["length"],
+                **solver,
+            )
+            if coarser is not None:
+                cases[name]["initial_case"] = coarser
+            coarser = name
+    return cases
+
+
 def _ocn_cases():
     """case name -> parameters of every OCN run of the config."""
     cases = {}
@@ -258,8 +330,20 @@ def _resolve_starts(cases):
     return cases
 
 
-LEM_CASES = _resolve_starts(_lem_cases())
+LEM_CASES = _resolve_starts({**_lem_cases(), **_resolution_cases()})
+#: the LEM runs whose diagnostics the claims and the supplementary figures read (not the
+#: resolution study's, which have their own analysis)
+DIAGNOSED_LEM_CASES = [n for n, c in LEM_CASES.items() if "study" not in c]
 OCN_CASES = _ocn_cases()
+
+
+#: resolution case (name without dx) -> its runs' LEM case names, coarsest grid first
+RESOLUTION_CASES = {}
+for _name, _c in LEM_CASES.items():
+    if _c.get("study") == "resolution":
+        RESOLUTION_CASES.setdefault(
+            lem_case(_c["domain"], _c["m"], _c["ci"]), []
+        ).append(_name)
 
 
 def lem_cases_of(sweep, replicates=False):
@@ -374,6 +458,50 @@ def ocn_path(case):
 
 def diagnostics_path(case):
     return f"results/diagnostics/{case}.nc"
+
+
+def resolution_path(study):
+    return f"results/resolution/{study}.nc"
+
+
+def resolution_inputs(wildcards):
+    """The LEM files of one resolution case, coarsest grid first."""
+    return [lem_path(n) for n in RESOLUTION_CASES[wildcards.study]]
+
+
+def resolution_args(wildcards):
+    """Options of ``landvar resolution`` for one case, from the resolution block."""
+    entries = {
+        "runs": RESOLUTION_CASES[wildcards.study],
+        **{
+            k: _study[k]
+            for k in (
+                "channel_threshold",
+                "beta_range",
+                "reference_dx",
+                "ring_fraction",
+            )
+        },
+    }
+    digest = case_config_hash({"resolution": entries}, "resolution")
+    return (
+        f"--case {wildcards.study} --channel-threshold {_study['channel_threshold']}"
+        f" --beta-range {_study['beta_range'][0]} {_study['beta_range'][1]}"
+        f" --reference-dx {_study['reference_dx']} --ring-fraction {_study['ring_fraction']}"
+        f" --config-sha256 {digest}"
+    )
+
+
+def resolution_mem_mb(wildcards):
+    """The finest grid's LEM estimate (each grid is read and routed in turn)."""
+    return max(
+        resources.lem_memory_mb(*_grid(LEM_CASES, n))
+        for n in RESOLUTION_CASES[wildcards.study]
+    )
+
+
+#: every resolution case's analysis, which the claims and figS5 read
+RESOLUTION_RESULTS = [resolution_path(c) for c in RESOLUTION_CASES]
 
 
 #: the continuum stability analysis' file, built when the config has stability.continuum
@@ -547,8 +675,8 @@ def _fig6_inputs():
 def _eroding_lem_cases(exclude_m1=False):
     return [
         n
-        for n, c in LEM_CASES.items()
-        if c["K"] != 0.0 and not (exclude_m1 and c["m"] == 1.0)
+        for n in DIAGNOSED_LEM_CASES
+        if LEM_CASES[n]["K"] != 0.0 and not (exclude_m1 and LEM_CASES[n]["m"] == 1.0)
     ]
 
 
@@ -583,6 +711,17 @@ def _figS4_inputs():
     return [diagnostics_path(n) for n in names]
 
 
+def _figS5_inputs():
+    """Every resolution run (the shaded reliefs), then every case's analysis."""
+    _require(
+        _study,
+        "figures.supplementary lists figS5_grid_convergence, which needs resolution",
+    )
+    return [lem_path(n) for runs in RESOLUTION_CASES.values() for n in runs] + (
+        RESOLUTION_RESULTS
+    )
+
+
 def _figS6_inputs():
     """The continuum stability analysis."""
     _require(
@@ -605,6 +744,7 @@ _FIGURE_RESOLVERS = {
     "figS2": _figS2_inputs,
     "figS3": _figS3_inputs,
     "figS4": _figS4_inputs,
+    "figS5": _figS5_inputs,
     "figS6": _figS6_inputs,
 }
 if set(_FIGURE_RESOLVERS) != set(FIGURE_STEMS):  # a figure added on one side only
@@ -671,7 +811,13 @@ def lem_mem_mb(wildcards):
 
 
 def lem_runtime(wildcards):
-    return resources.lem_runtime_min(*_grid(LEM_CASES, wildcards.case))
+    c = LEM_CASES[wildcards.case]
+    minutes = resources.lem_runtime_min(*_grid(LEM_CASES, wildcards.case))
+    if "study" in c:
+        # a resolution run may have a longer wall limit than its grid's estimate: the job
+        # must outlast the solver's own limit, so that the run ends unconverged, not killed
+        minutes = max(minutes, int(c["max_wall_seconds"] // 60) + 10)
+    return minutes
 
 
 def ocn_mem_mb(wildcards):
@@ -731,7 +877,8 @@ INTERMEDIATES = (
     + [lem_path(c) for c in LEM_CASES]
     + [ocn_params_path(n) for n in OCN_CASES]
     + [ocn_path(n) for n in OCN_CASES]
-    + [diagnostics_path(n) for n in [*LEM_CASES, *OCN_CASES]]
+    + [diagnostics_path(n) for n in [*DIAGNOSED_LEM_CASES, *OCN_CASES]]
+    + RESOLUTION_RESULTS
     + ["results/claims.nc"]
     + ([STABILITY_LSA] if _lsa else [])
     + [stripe_path(c) for c in STRIPE_CASES]
@@ -762,7 +909,9 @@ def _alternatives(names):
     return "|".join(re.escape(n) for n in sorted(names)) or "(?!x)x"
 
 
-# case: a LEM run, net: an OCN run; both enumerate the config's names exactly.
+# case: a LEM run, net: an OCN run, study: a resolution case; each enumerates the config's
+# names exactly.
 wildcard_constraints:
     case=_alternatives(LEM_CASES),
     net=_alternatives(OCN_CASES),
+    study=_alternatives(RESOLUTION_CASES),

@@ -44,9 +44,10 @@ rule diagnose_ocn:
 
 rule claims_table:
     input:
-        diagnostics=[diagnostics_path(c) for c in LEM_CASES]
+        diagnostics=[diagnostics_path(c) for c in DIAGNOSED_LEM_CASES]
         + [diagnostics_path(n) for n in OCN_CASES],
         stability=stability_results()[-1:] if HAS_STABILITY_LSA else [],
+        resolution=RESOLUTION_RESULTS,
     output:
         table="results/claims.nc",
         markdown=report(
@@ -66,6 +67,12 @@ rule claims_table:
         stability=(
             f"--stability {stability_results()[-1]}" if HAS_STABILITY_LSA else ""
         ),
+        resolution=(
+            f"--resolution {' '.join(RESOLUTION_RESULTS)}"
+            if RESOLUTION_RESULTS
+            else ""
+        ),
     shell:
-        "{params.landvar} claims {input.diagnostics} {params.stability} --out {output.table}"
+        "{params.landvar} claims {input.diagnostics} {params.stability} {params.resolution}"
+        " --out {output.table}"
         " --markdown {output.markdown} > {log} 2>&1"

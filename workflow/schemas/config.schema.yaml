@@ -386,6 +386,98 @@ properties:
             description: Seed of the random perturbation.
             default: 0
 
+  resolution:
+    type: object
+    description: >-
+      Grid convergence of steady states (issue 15, figS5 and the claims rows
+      grid-resolution-<case>): each (m, ci) of `cases` is run on the physical domain of
+      `domain` at every dx of `dx` (case `<domain>_m<m>_ci<ci>_dx<dx>`, same D, U, seed and K =
+      CI D / l^(m+1) on every grid), each finer run starting from the next coarser steady state
+      (grid sequencing, recorded in its initial_* attributes; the coarsest from the seeded
+      random surface); `landvar resolution` then computes the statistics in physical units and
+      their dx -> 0 analysis per case (results/resolution/<case>.nc). Optional: without it no
+      resolution run is made and figS5 must be left out of figures.supplementary.
+    additionalProperties: false
+    required: [domain, dx, cases]
+    properties:
+      domain:
+        type: string
+        description: >-
+          Name of a domain in `domains` whose physical extent ((nx - 1) dx by (ny - 1) dx) and
+          `length` l the study keeps fixed; its own nx, ny, dx are not used. Every dx must
+          divide both extents.
+        default: square
+      dx:
+        $ref: "#/$defs/number_list"
+        items: { $ref: "#/$defs/positive_number" }
+        minItems: 3
+        description: >-
+          Node spacings [m], at least three (the Richardson analysis uses the three finest).
+        default: [2.0, 1.0, 0.5]
+      cases:
+        type: array
+        minItems: 1
+        description: The (m, ci) of each case.
+        default: [{ m: 0.5, ci: 1000 }]
+        items:
+          type: object
+          additionalProperties: false
+          required: [m, ci]
+          properties:
+            m:
+              $ref: "#/$defs/positive_number"
+              description: Area exponent m.
+              default: 0.5
+            ci:
+              $ref: "#/$defs/positive_number"
+              description: Channelization index CI = K l^(m+1) / D.
+              default: 1000
+      channel_threshold:
+        $ref: "#/$defs/positive_number"
+        description: >-
+          Channel nodes have D-infinity specific catchment area a >= this [m] (drainage density,
+          valley count, valley floors of the lattice fraction). The default is l of the
+          default square: on an unchannelled surface a <= l/2, so a >= l needs flow converging
+          at least two-fold (as the claims' channelization threshold).
+        default: 100.0
+      beta_range:
+        type: array
+        items: { $ref: "#/$defs/positive_number" }
+        minItems: 2
+        maxItems: 2
+        description: >-
+          Range of a [m] over which beta of P(a >= x) is fitted, the same on every grid (not in
+          cells). The default: from two cells of the coarsest default grid (2 x 2 m) to l/2,
+          the largest a of an unchannelled hillslope.
+        default: [4.0, 50.0]
+      reference_dx:
+        $ref: "#/$defs/positive_number"
+        description: >-
+          The grid whose relative error against the dx -> 0 limit the claims judge [m], one of
+          `dx` (the paper's 1 m).
+        default: 1.0
+      ring_fraction:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 0.5
+        description: The valley count's ring lies this fraction of l in from the edges.
+        default: 0.1
+      solver:
+        type: object
+        description: >-
+          Solver settings of the resolution runs that differ from lem.solver (fine grids need
+          more steps and wall time); a key left out takes lem.solver's value.
+        additionalProperties: false
+        default: {}
+        properties:
+          max_steps:
+            type: integer
+            minimum: 1
+            description: Pseudo-time steps before a run stops unconverged (default lem.solver's).
+          max_wall_seconds:
+            $ref: "#/$defs/positive_number"
+            description: Wall-time limit of one run [s] (default lem.solver's).
+
   figures:
     type: object
     description: What the figures show and how they are rendered.
@@ -413,6 +505,7 @@ properties:
             - figS2_second_variation
             - figS3_dual_perturbations
             - figS4_k0_functional
+            - figS5_grid_convergence
             - figS6_channelization_threshold
         uniqueItems: true
         description: >-
@@ -421,13 +514,15 @@ properties:
           figS2 the second variation of J2 (m != 1 runs with D = 0 or with diffusion supporting
           at most 5 % of sum h, the claims' selection), figS3 the dual-test reroute
           distributions (the same runs and the OCNs),
-          figS4 the K = 0 functionals (needs lem.k0), figS6 the channelization threshold
-          (needs stability.continuum). Leave one out to skip it.
+          figS4 the K = 0 functionals (needs lem.k0), figS5 the grid convergence (needs
+          resolution), figS6 the channelization threshold (needs stability.continuum). Leave
+          one out to skip it.
         default:
           - figS1_identity_residuals
           - figS2_second_variation
           - figS3_dual_perturbations
           - figS4_k0_functional
+          - figS5_grid_convergence
           - figS6_channelization_threshold
       fig1:
         type: object

@@ -3,8 +3,10 @@
 Figures only read results; the little they compute (routing of a surface for Fig. 4, the fixed
 exceedance fit for Fig. 5, mean profiles for Fig. 6) is display work on the stored fields. The
 supplementary figures figS1–figS4 (variational checks) read ``landvar diagnose`` files only,
-figS6 (the channelization threshold) a ``landvar stability-lsa`` file and optionally, after it,
-the ``landvar stability-critical`` file with the discrete model's thresholds.
+figS5 (grid convergence) the ``landvar lem`` files of every resolution case at every dx and
+the cases' ``landvar resolution`` files, figS6 (the channelization threshold) a ``landvar
+stability-lsa`` file and optionally, after it, the ``landvar stability-critical`` file with the
+discrete model's thresholds.
 """
 
 from __future__ import annotations
@@ -339,6 +341,47 @@ def _figS4(args):
     records = diagnostics_records(args.inputs)
     with _drawing(args):
         return figure_k0_functional(records)
+
+
+def _figS5(args):
+    import numpy as np
+
+    from landvar import io
+    from landvar.plotting.resolution import figure_grid_convergence
+    from landvar.resolution import STATISTICS
+
+    lem_files, studies = {}, []
+    for path in args.inputs:
+        kind = inputs.read(path, kind=("lem", "resolution")).attrs["landvar_kind"]
+        if kind == "lem":
+            lem_files[Path(path).name] = path
+        else:
+            studies.append((path, inputs.read(path, kind="resolution")))
+    if not studies:
+        raise ValueError("figS5 takes `landvar resolution` files (and their LEM files), got none")
+    cases = []
+    for path, ds in studies:
+        params = io.read_parameters(ds)
+        surfaces = []
+        for source in str(params["sources"]).split():
+            name = Path(source).name
+            if name not in lem_files:
+                raise ValueError(f"{path}: its grid {source} is not among the inputs")
+            lem_ds = inputs.read(lem_files[name], kind="lem")
+            grid, elevation = inputs.lem_grid(lem_ds, lem_files[name])
+            ok = inputs.flag(lem_ds, lem_files[name], "converged")
+            surfaces.append((grid.dx, elevation, ok))
+        record = {name: np.asarray(var.values) for name, var in ds.variables.items()}
+        record.update(
+            label=str(ds.attrs["case"]),
+            m=float(params["m"]),
+            ci=float(params["ci"]),
+            reference_dx=float(ds["reference_dx"].values),
+            surfaces=surfaces,
+        )
+        cases.append(record)
+    with _drawing(args):
+        return figure_grid_convergence(cases, STATISTICS)
 
 
 def _figS6(args):

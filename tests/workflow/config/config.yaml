@@ -12,6 +12,11 @@ domains:
     ny: 17
     dx: 6.0
     length: 96.0
+  small: # the resolution study's domain: 40 m x 40 m at dx 4, 2, 1 (11², 21², 41²)
+    nx: 11
+    ny: 11
+    dx: 4.0
+    length: 40.0
 lem:
   D: 0.005
   U: 0.01
@@ -62,6 +67,14 @@ stability:
     dt: 1.0e-2
     t_end_curve: 0.2
     dt_curve: 5.0e-3
+resolution:
+  domain: small
+  dx: [4.0, 2.0, 1.0]
+  cases:
+    - { m: 0.5, ci: 1000 }
+  channel_threshold: 40.0
+  beta_range: [8.0, 20.0]
+  reference_dx: 2.0
 figures:
   formats: [pdf, png]
   dpi: 80

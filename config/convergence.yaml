@@ -1,0 +1,20 @@
+# The full grid convergence study (issue 15), merged on top of config/config.yaml:
+#   snakemake --profile profiles/slurm --configfile config/config.yaml config/convergence.yaml
+# Four cases on the 100 m square (l = 100 m) at dx = 1, 0.5, 0.25, 0.125 m (101² ... 801²
+# nodes); the Richardson analysis uses the three finest, and the 1 m grid's error is judged.
+# Not run in this repository yet: the 401² run of m = 0.5, CI = 1e3 did not converge within
+# 25 min with the current solver (docs/solver.md, "Fine grids"); a run that stops unconverged is
+# written with converged = 0, measured, and its case's claims row is inconclusive.
+resolution:
+  dx: [1.0, 0.5, 0.25, 0.125]
+  cases:
+    - { m: 0.5, ci: 1000 }
+    - { m: 1.0, ci: 1000 }
+    - { m: 1.5, ci: 1000 }
+    - { m: 1.5, ci: 10000 }
+  beta_range: [2.0, 50.0] # [m]: two cells of the coarsest (1 m) grid to l/2
+  solver:
+    # 801² runs: ~6.5 h of the LEM's own wall limit; the job asks for 10 min more
+    # (common.smk lem_runtime); the step limit well above the 3000 of config/config.yaml
+    max_steps: 20000
+    max_wall_seconds: 23400
