@@ -14,7 +14,8 @@ resolution:
     - { m: 1.5, ci: 10000 }
   beta_range: [2.0, 50.0] # [m]: two cells of the coarsest (1 m) grid to l/2
   solver:
-    # 801² runs: ~6.5 h of the LEM's own wall limit; the job asks for 10 min more
-    # (common.smk lem_runtime); the step limit well above the 3000 of config/config.yaml
+    # the LEM's own wall limit, 6.5 h per run; each job asks SLURM for the larger of its grid's
+    # estimate (432 min at 801²) and this limit plus 10 min (common.smk lem_runtime), so a run
+    # ends unconverged rather than killed; the step limit well above config/config.yaml's 3000
     max_steps: 20000
     max_wall_seconds: 23400

@@ -57,12 +57,14 @@ RUN_TIMEOUT = 1200
 
 
 def cluster_config() -> dict:
-    """The tiny config of the workflow tests with one run of each kind: 6 runs and the stripe's
-    two stability analyses, 14 SLURM jobs.
+    """The tiny config of the workflow tests with one run of each kind: 6 runs, the stripe's
+    two stability analyses and the resolution case (three grids and its analysis), 18 SLURM
+    jobs.
 
     A LEM run with K from CI on each domain (square, long), a D = 0 run, the K = 0 run, an OCN
     minimisation and maximisation, the continuum stability analysis and one discrete stripe
-    threshold, i.e. every non-local rule on every kind of input. All 17
+    threshold, the tiny resolution block's one case at its three dx (each finer run started
+    from the coarser one) and its analysis, i.e. every non-local rule on every kind of input. All 17
     runs of the tiny config would make 34 SLURM jobs: each pays two snakemake start-ups besides
     landvar's own (~7 s of CPU per job in sacct's TotalCPU), and that run took 7 min on this
     project's 2 (busy) cores.
