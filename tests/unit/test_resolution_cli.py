@@ -45,6 +45,7 @@ def test_writes_statistics_and_analysis(grids, tmp_path):
         assert var.attrs.get("units") and var.attrs.get("long_name"), name
     assert ds.attrs["case"] == "square_m0.5_ci1e1"
     assert int(ds["all_converged"]) == 1 and ds["converged"].values.tolist() == [1, 1, 1]
+    assert ds.attrs["analysis_note"] == "every grid's steady state converged"
     settings = StatisticsSettings(length=16.0, channel_threshold=16.0, beta_range=(1.0, 8.0))
     source = xr.open_dataset(grids[1])
     direct = steady_state_statistics(source["elevation"].values, 1.0, settings)
@@ -70,6 +71,9 @@ def test_unconverged_grid_is_recorded(grids, tmp_path):
     ds = io.read_dataset(out, kind="resolution")
     assert ds["converged"].values.tolist() == [1, 1, 0]
     assert int(ds["all_converged"]) == 0
+    assert (
+        ds.attrs["analysis_note"] == "not trusted: the steady state at dx = 0.5 m did not converge"
+    )
 
 
 def test_bad_inputs(grids, tmp_path, capsys):

@@ -210,6 +210,12 @@ def run(args: argparse.Namespace) -> int:
     out = io.attach_parameters(out, params, args.config_sha256)
     out.attrs.update(reasons)
     out.attrs["case"] = args.case
+    stopped = [f"{g.dx:g} m" for (_, _, g, _, _), ok in zip(runs, converged, strict=True) if not ok]
+    out.attrs["analysis_note"] = (
+        f"not trusted: the steady state at dx = {', '.join(stopped)} did not converge"
+        if stopped
+        else "every grid's steady state converged"
+    )
     io.write_dataset(out, args.out, kind="resolution")
     for name in STATISTICS:
         convergence, error = results[name]
