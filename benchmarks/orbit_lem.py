@@ -51,11 +51,17 @@ def load_surface(path: str) -> np.ndarray:
     return np.asarray(np.load(path), dtype=float)
 
 
-def run_dt(h0, p: LEMParams, fraction: float, span: float, burn: float) -> tuple[dict, np.ndarray]:
-    """Evolve ``burn + span`` relaxation times at dt = ``fraction`` relaxation times."""
+def run_dt(
+    h0, p: LEMParams, fraction: float, span: float, burn: float, window, save: str | None = None
+) -> tuple[dict, np.ndarray]:
+    """Evolve ``burn + span`` relaxation times at dt = ``fraction`` relaxation times; sketch
+    the whole surface and, if ``window`` (a boolean mask) is given, the nodes inside it."""
     burn_steps = int(round(burn / fraction))
     span_steps = int(round(span / fraction))
-    sketch = TrajectorySketch(h0.size, seed=0)
+    inside = None if window is None else window.ravel()
+    sketches = {"all": TrajectorySketch(h0.size, seed=0)}
+    if inside is not None:
+        sketches["window"] = TrajectorySketch(int(inside.sum()), seed=0)
     low = np.full(h0.size, np.inf)
     high = np.full(h0.size, -np.inf)
     residuals: list[float] = []
@@ -64,7 +70,9 @@ def run_dt(h0, p: LEMParams, fraction: float, span: float, burn: float) -> tuple
     def observe(h):
         count[0] += 1
         if count[0] > burn_steps:
-            sketch.add(h)
+            sketches["all"].add(h)
+            if inside is not None:
+                sketches["window"].add(h[inside])
             np.minimum(low, h, out=low)
             np.maximum(high, h, out=high)
 
@@ -76,21 +84,25 @@ def run_dt(h0, p: LEMParams, fraction: float, span: float, burn: float) -> tuple
     run = p.replace(max_steps=burn_steps + span_steps, max_wall_time=1e9)
     result = evolve(run, h0, fraction * p.relaxation_time(), progress=progress, observe=observe)
     wall = time.perf_counter() - start
+    if save:
+        arrays = {f"sketches_{k}": np.array(v._sketches) for k, v in sketches.items()}
+        np.savez(f"{save}_dt{fraction:g}.npz", residuals=residuals, **arrays)
     row = {"dt": fraction, "steps": result.steps, "wall": wall, "converged": result.converged}
-    if result.converged or len(sketch) < 3 * 4:
+    min_lag = max(2, int(round(0.2 / fraction)))
+    if result.converged or len(sketches["all"]) < 3 * min_lag:
         return row, result.elevation
-    best = sketch.recurrence(min_lag=max(2, int(0.2 / fraction)))
     amplitude = (high - low).reshape(p.grid.shape)
     worst = np.unravel_index(int(np.argmax(amplitude)), amplitude.shape)
     row.update(
-        period=best.lag * fraction,
-        misfit=best.misfit,
         amplitude=float(amplitude.max()),
         where=(worst[0] * p.dx, worst[1] * p.dx),
         moving=int((amplitude > 0.01).sum()),
         r_min=min(residuals),
         r_max=max(residuals),
     )
+    for name, sketch in sketches.items():
+        best = sketch.recurrence(min_lag=min_lag)
+        row[name] = (best.lag * fraction, best.misfit)
     return row, result.elevation
 
 
@@ -107,6 +119,11 @@ def main() -> None:
     )  # fmt: skip
     parser.add_argument("--span", type=float, default=12.0, help="measured span [relax. times]")
     parser.add_argument("--burn", type=float, default=4.0, help="dropped first [relax. times]")
+    parser.add_argument(
+        "--window", type=float, nargs=4, metavar=("Y0", "Y1", "X0", "X1"), default=None,
+        help="also sketch the nodes with Y0 <= y <= Y1, X0 <= x <= X1 [m] on their own",
+    )  # fmt: skip
+    parser.add_argument("--save", default=None, help="save sketches, residuals: PREFIX_dt*.npz")
     args = parser.parse_args()
 
     h = load_surface(args.init)
@@ -115,37 +132,49 @@ def main() -> None:
         args.ci, nx=n, ny=n, dx=args.length / (n - 1), m=args.m, D=0.005, U=0.01, seed=args.seed
     )
     tr = p.relaxation_time()
+    window = None
+    if args.window:
+        y0, y1, x0, x1 = args.window
+        y, x = np.mgrid[0:n, 0:n] * p.dx
+        window = (y >= y0) & (y <= y1) & (x >= x0) & (x <= x1)
     print(
         f"{n}² square, dx = {p.dx:g} m, m = {args.m:g}, CI = {args.ci:g}; relaxation time "
         f"{tr:.0f} yr; burn-in {args.burn:g}, span {args.span:g} relaxation times"
+        + ("" if window is None else f"; window {args.window} m: {int(window.sum())} nodes")
     )
     print(
-        f"{'dt t_r':>9} {'steps':>6} {'wall s':>7} {'period t_r':>10} {'kyr':>6} {'misfit':>7} "
-        f"{'range m':>8} {'at (y, x) m':>14} {'>1 cm':>6} {'max|R|/U':>17}"
+        "periods [relaxation times] and misfits (0: repeats exactly) of the whole surface and"
+        " of the window; range: largest max - min of h at a node over the span"
+    )
+    print(
+        f"{'dt t_r':>9} {'steps':>6} {'wall s':>7} {'period':>7} {'misfit':>7} {'window':>7} "
+        f"{'misfit':>7} {'range m':>8} {'at (y, x) m':>14} {'>1 cm':>6} {'max|R|/U':>13}"
     )
     rows = []
     for fraction in args.dt:
-        row, h = run_dt(h, p, fraction, args.span, args.burn)
+        row, h = run_dt(h, p, fraction, args.span, args.burn, window, args.save)
         rows.append(row)
-        if "period" not in row:
+        if "all" not in row:
             state = "converged" if row["converged"] else "too short to judge"
             print(f"{fraction:>9.4g} {row['steps']:>6d} {row['wall']:>7.0f}  {state}", flush=True)
             continue
+        period, misfit = row["all"]
+        wperiod, wmisfit = row.get("window", (np.nan, np.nan))
+        where = "({:.1f}, {:.1f})".format(*row["where"])
         print(
-            f"{fraction:>9.4g} {row['steps']:>6d} {row['wall']:>7.0f} {row['period']:>10.3f} "
-            f"{row['period'] * tr / 1e3:>6.2f} {row['misfit']:>7.3f} {row['amplitude']:>8.3f} "
-            f"{'(%.1f, %.1f)' % row['where']:>14} {row['moving']:>6d} "
-            f"{row['r_min']:>8.2g}-{row['r_max']:<8.2g}",
+            f"{fraction:>9.4g} {row['steps']:>6d} {row['wall']:>7.0f} {period:>7.3f} "
+            f"{misfit:>7.3f} {wperiod:>7.3f} {wmisfit:>7.3f} {row['amplitude']:>8.3f} "
+            f"{where:>14} {row['moving']:>6d} {row['r_min']:>6.2g}-{row['r_max']:<6.2g}",
             flush=True,
         )
-    periodic = [r for r in rows if "period" in r]
+    key = "window" if window is not None else "all"
+    periodic = [r for r in rows if key in r]
     if len(periodic) >= 3:
-        dts = [r["dt"] for r in periodic]
-        fit = richardson(dts, [r["period"] for r in periodic])
+        fit = richardson([r["dt"] for r in periodic], [r[key][0] for r in periodic])
         verdict = "asymptotic" if fit.asymptotic else f"not asymptotic ({fit.reason})"
         print(
-            f"period as dt -> 0: {fit.limit:.3f} relaxation times ({fit.limit * tr / 1e3:.2f} kyr), "
-            f"observed order {fit.order:.2f}, {verdict}"
+            f"{key} period as dt -> 0: {fit.limit:.3f} relaxation times "
+            f"({fit.limit * tr / 1e3:.2f} kyr), observed order {fit.order:.2f}, {verdict}"
         )
 
 

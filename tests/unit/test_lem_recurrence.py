@@ -74,19 +74,3 @@ def test_short_histories_and_bad_sizes():
         sketch.add(np.zeros(11))
     with pytest.raises(ValueError, match=">= 1"):
         TrajectorySketch(0)
-
-
-def test_keep_drops_the_oldest_sketches():
-    base, v1, _ = _fields()
-    kept, full = TrajectorySketch(base.size, keep=60), TrajectorySketch(base.size)
-    for k in range(200):
-        h = base + (k / 50.0 if k < 100 else np.sin(2 * np.pi * k / 19)) * v1
-        kept.add(h)
-        full.add(h)
-    assert len(kept) == 60
-    # the kept window sees only the periodic tail; the full history is judged on its own
-    # last 3 periods, the same sketches, so both agree at lag 19
-    assert kept.misfit(19) == full.misfit(19)
-    assert kept.recurrence(min_lag=5).lag == 19
-    with pytest.raises(ValueError, match=">= 1"):
-        TrajectorySketch(10, keep=0)

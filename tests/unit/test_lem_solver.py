@@ -245,27 +245,6 @@ def test_a_wandering_run_finishes_in_physical_time():
     assert off.transient_steps == 0 and off.restarts >= 2
 
 
-def test_the_physical_phase_stops_on_an_orbit_but_not_while_the_residual_falls():
-    # The same forced physical-time run as above, with the orbit watch made permissive
-    # (orbit_misfit 10: any lag counts as a repetition): with orbit_decay 0 it stops at its
-    # first check, unconverged, saying why; with the default orbit_decay (0.95) the falling
-    # residual keeps it going to the plain run's steady state, step for step. (Whether a
-    # trajectory repeats is tested on synthetic ones in test_lem_recurrence.py.)
-    p = LEMParams.from_ci(100.0, nx=31, ny=31, dx=1.0, m=0.5, D=D, U=U, seed=1)
-    wander = dict(wander_steps=1, retries=0, stall_residual=1e-9)
-    watched = solve_steady_state(p, policy=SolverPolicy(**wander))
-    stopped = solve_steady_state(p, policy=SolverPolicy(**wander, orbit_misfit=10, orbit_decay=0))
-    assert not stopped.converged
-    assert stopped.stop_reason.startswith("periodic orbit in physical time")
-    # checked once per relaxation time (20 steps), with 3 periods of >= 0.2 relaxation times
-    # (4 steps) of physical-time history at least
-    assert stopped.steps % 20 == 0 and stopped.transient_steps >= 12
-    settling = solve_steady_state(p, policy=SolverPolicy(**wander, orbit_misfit=10))
-    assert watched.converged and settling.converged
-    assert settling.steps == watched.steps
-    np.testing.assert_array_equal(settling.elevation, watched.elevation)
-
-
 def test_a_probe_that_does_not_pay_off_is_discarded():
     # A probe is kept only if it converges or gains probe_gain; with the gain out of reach
     # (0) and a tolerance no probe can reach (1e-300: residuals floor at round-off, ~1e-15; 1e-15
@@ -474,8 +453,6 @@ def test_dataset_round_trip(tmp_path):
         ("retries", True),
         ("kick_after", 1.5),
         ("transient_dt", 1e5),
-        ("orbit_decay", 1.5),
-        ("orbit_misfit", -0.1),
     ],
 )
 def test_a_bad_policy_is_refused_with_its_field_named(field, value):

@@ -47,14 +47,6 @@ class SolverPolicy:
         dt held at ``transient_dt`` relaxation times (backward Euler, areas lagged one step),
         without stall or wander handling, until the residual test passes or a limit stops
         the run. 0 restarts dt like a stall instead.
-    Periodic orbits
-        Once per relaxation time the physical-time phase asks whether its trajectory (the last
-        ``orbit_span`` relaxation times, sketched: :mod:`landvar.lem.recurrence`) repeats
-        itself with a period of at least 0.2 relaxation times to within ``orbit_misfit`` of
-        its excursion over two periods while the lowest max|R| of the last period has not
-        fallen below ``orbit_decay`` times the one two periods before; if so the run stops
-        there, unconverged (a landscape on a limit cycle has no steady state to reach).
-        ``orbit_misfit`` 0 never stops.
     """
 
     dt0_fraction: float = 1e-2
@@ -81,9 +73,6 @@ class SolverPolicy:
     kick_radius: int = 3
     kick_growth: float = 2.0
     transient_dt: float = 0.05
-    orbit_misfit: float = 0.05
-    orbit_span: float = 20.0
-    orbit_decay: float = 0.95
 
     def __post_init__(self) -> None:
         for f in fields(self):
@@ -99,8 +88,6 @@ class SolverPolicy:
                 f"SolverPolicy.transient_dt ({self.transient_dt!r}) must lie below newton_at"
                 f" ({self.newton_at!r}): the physical-time phase is not a Newton regime"
             )
-        if self.orbit_decay > 1.0:
-            raise ValueError(f"SolverPolicy.orbit_decay must be <= 1, got {self.orbit_decay!r}")
         if self.min_growth < 1.0:
             raise ValueError(f"SolverPolicy.min_growth must be >= 1, got {self.min_growth!r}")
 

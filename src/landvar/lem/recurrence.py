@@ -21,7 +21,6 @@ approach (every lag then spans a share of the whole excursion) or for irregular 
 from __future__ import annotations
 
 import math
-from collections import deque
 from dataclasses import dataclass
 
 import numpy as np
@@ -58,18 +57,14 @@ class TrajectorySketch:
         Rows of the projection (the sketch's length), >= 1.
     seed : int
         Seed of the projection (numpy ``default_rng``): the same seed gives the same misfits.
-    keep : int, optional
-        Keep only the last ``keep`` sketches (default: all).
     """
 
-    def __init__(self, size: int, rows: int = 8, seed: int = 0, keep: int | None = None) -> None:
-        if int(size) < 1 or int(rows) < 1 or (keep is not None and int(keep) < 1):
-            raise ValueError(f"size, rows and keep must be >= 1, got {size!r}, {rows!r}, {keep!r}")
+    def __init__(self, size: int, rows: int = 8, seed: int = 0) -> None:
+        if int(size) < 1 or int(rows) < 1:
+            raise ValueError(f"size and rows must be >= 1, got {size!r} and {rows!r}")
         rng = np.random.default_rng(seed)
         self._projection = rng.standard_normal((int(rows), int(size))) / math.sqrt(rows)
-        self._sketches: deque[NDArray[np.float64]] = deque(
-            maxlen=None if keep is None else int(keep)
-        )
+        self._sketches: list[NDArray[np.float64]] = []
 
     def __len__(self) -> int:
         return len(self._sketches)

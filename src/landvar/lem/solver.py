@@ -68,7 +68,6 @@ from landvar.lem._state import (
 )
 from landvar.lem.params import LEMParams
 from landvar.lem.policy import SolverPolicy
-from landvar.lem.recurrence import TrajectorySketch
 from landvar.lem.result import LEMResult
 from landvar.routing import FlowRouting
 from landvar.routing.dinf import FACET_CARDINAL_OFFSET, FACET_DIAGONAL_OFFSET
@@ -327,13 +326,6 @@ class _Attempt:
         self.restart_best, self.futile = math.inf, 0  # restarts that came back no better
         self.wander_restarted = False  # a dt restart out of wandering was tried
         self.reason = ""
-        self.orbit = None  # the physical-time trajectory, sketched, when orbits are watched
-        if transient and pol.orbit_misfit > 0:
-            per_tr = 1.0 / pol.transient_dt  # steps per relaxation time
-            keep = max(int(round(pol.orbit_span * per_tr)), 3)
-            self.orbit = TrajectorySketch(ops.grid.size, seed=0, keep=keep)
-            self.orbit_check = max(int(round(per_tr)), 1)
-            self.orbit_min_lag = max(int(round(0.2 * per_tr)), 1)
 
     @property
     def converged(self) -> bool:
@@ -365,35 +357,6 @@ class _Attempt:
                 return self._end(_CONVERGED, f"max|R|/U <= tol={self.p.tol:g}")
             if self._stalled(newton) == _WANDERING:
                 return self._end(_WANDERING, "wandering")
-            orbit = self._orbit()
-            if orbit:
-                return self._end(_STOPPED, orbit)
-
-    def _orbit(self) -> str:
-        """Why the physical-time trajectory is a periodic orbit (policy: "Periodic orbits"),
-        or "" while it is not (or is not watched)."""
-        if self.orbit is None:
-            return ""
-        self.orbit.add(self.state.h)
-        if self.run.steps % self.orbit_check:
-            return ""
-        found = self.orbit.recurrence(min_lag=self.orbit_min_lag)
-        if found is None or found.misfit > self.pol.orbit_misfit:
-            return ""
-        lag, history = found.lag, self.run.residuals
-        if len(history) < 3 * lag:
-            return ""
-        last, before = min(history[-lag:]), min(history[-3 * lag : -2 * lag])
-        if last < self.pol.orbit_decay * before:
-            return ""  # repeating, but the residual still falls: let it settle
-        period = lag * self.dt
-        tr = self.p.relaxation_time()
-        return (
-            f"periodic orbit in physical time: the surface repeats every {period / tr:.3g} "
-            f"relaxation times ({period:.4g} yr) to {found.misfit:.2g} of its excursion, "
-            f"max|R|/U {min(history[-lag:]):.2g}-{max(history[-lag:]):.2g} over the last period "
-            "and not falling: no steady state is reached from here"
-        )
 
     def _end(self, outcome: str, reason: str) -> str:
         self.reason = reason
@@ -726,8 +689,7 @@ def evolve(
     fraction = float(dt) / params.relaxation_time()
     if not (math.isfinite(fraction) and fraction > 0):
         raise ValueError(f"dt must be a positive number of years, got {dt!r}")
-    # validates dt against the Newton regime; an evolution follows orbits, it does not stop
-    policy = SolverPolicy(transient_dt=fraction, orbit_misfit=0.0)
+    policy = SolverPolicy(transient_dt=fraction)  # validates dt against the Newton regime
     run = _Run(params, progress, policy, observe)
     ops = Operators.build(params.grid)
     h0 = _initial(params, initial, initial_grid)
