@@ -97,8 +97,9 @@ stability:
 # Grid convergence (issue 15, figS5, claims rows grid-resolution-<case>): each case on the
 # square's 100 m x 100 m with its l = 100 m at every dx, D, U, K and the seed as in the
 # sweeps; each finer run starts from the next coarser steady state. The default stays cheap:
-# dx = 2, 1, 0.5 m (51², 101², 201²) took 26 s, 7 s and 25 s on this machine (one core, m = 0.5,
-# CI = 1e3, each converged); at dx = 0.25 m (401²) this case does not converge (docs/solver.md).
+# dx = 2, 1, 0.5 m (51², 101², 201²) took 2.9 s, 5.0 s and 25 s on this machine (one core,
+# m = 0.5, CI = 1e3, each converged); at dx = 0.25 m (401²) this case does not converge
+# (docs/solver.md), so the default stops at 0.5 m (config/README.md, "resolution").
 # The full study (dx down to 0.125 m, four cases) is config/convergence.yaml, for the cluster.
 resolution:
   domain: square
