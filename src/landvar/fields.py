@@ -545,6 +545,12 @@ RESOLUTION = {
             "ny": (("grid",), "1", "number of node rows of each grid"),
             "converged": (("grid",), "1", "1 if the grid's steady state reached its tolerance"),
             "max_residual": (("grid",), "1", "final max|R|/U of the grid's steady state"),
+            "sigma_max": (
+                ("grid",), "yr-1",
+                "largest real part of the linearised model's eigenvalues at the grid's steady"
+                " state (NaN: not computed); > 0 is linearly unstable",
+            ),
+            "relaxation_time": ((), "yr", "relaxation time of the case (LEMParams)"),
             "all_converged": ((), "1", "1 if every grid's steady state reached its tolerance"),
             "reference_dx": ((), "m", "node spacing whose error against the limit is reported"),
             "channel_threshold": ((), "m", "channel nodes have a >= this"),

@@ -18,7 +18,7 @@ from landvar.variational.claims import (
 )
 
 
-def record(case="square_m0.5_ci1e3", errors=None, asymptotic=None, converged=(1, 1, 1)):
+def record(case="square_m0.5_ci1e3", errors=None, asymptotic=None, converged=(1, 1, 1), sigma=None):
     """A resolution record: every judged statistic asymptotic with 1 % error unless said."""
     errors = {name: 0.01 for name in STATISTICS} | dict(errors or {})
     asymptotic = {name: 1 for name in STATISTICS} | dict(asymptotic or {})
@@ -29,6 +29,8 @@ def record(case="square_m0.5_ci1e3", errors=None, asymptotic=None, converged=(1,
         "reference_dx": np.array(1.0),
         "converged": np.array(converged),
         "all_converged": np.array(int(all(converged))),
+        "sigma_max": np.array([-1e-3, -1e-3, -1e-3] if sigma is None else sigma),
+        "relaxation_time": np.array(2000.0),
     }
     for name in STATISTICS:
         rec[name] = np.array([1.2, 1.1, 1.05])
@@ -94,3 +96,16 @@ def test_statement_names_the_reference_grid():
     other["reference_dx"] = np.array(2.0)
     (row,) = rows(other).values()
     assert row.claim.statement.startswith("small_m0.5_ci1e3: The 2 m grid resolves")
+
+
+def test_an_unstable_grid_is_inconclusive_and_a_missing_spectrum_is_named():
+    # +5e-3 per yr at t_r = 2000 yr: sigma_max t_r = 10
+    (row,) = rows(record(sigma=[-1e-3, -1e-3, 5e-3])).values()
+    assert row.verdict == INCONCLUSIVE
+    assert "linearly unstable steady state at 0.5 m (σ_max t_r = 10)" in row.measurement.summary
+    (row,) = rows(record(sigma=[-1e-3, math.nan, -1e-3])).values()
+    assert row.verdict == REPRODUCED
+    assert "Stability not computed: 1 m" in row.measurement.note
+    # an unconverged grid has no spectrum and is not listed as not computed (it is unconverged)
+    (row,) = rows(record(converged=(1, 1, 0), sigma=[-1e-3, -1e-3, math.nan])).values()
+    assert "Stability not computed" not in row.measurement.note

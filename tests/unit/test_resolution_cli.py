@@ -46,6 +46,17 @@ def test_writes_statistics_and_analysis(grids, tmp_path):
     assert ds.attrs["case"] == "square_m0.5_ci1e1"
     assert int(ds["all_converged"]) == 1 and ds["converged"].values.tolist() == [1, 1, 1]
     assert ds.attrs["analysis_note"] == "every grid's steady state converged"
+    # the spectrum of each grid's state, as landvar.lem computes it (CI = 10: unchannelled,
+    # stable); the default node limit covers these grids
+    from landvar.lem import params_from_dataset, steady_state_spectrum
+
+    source = xr.open_dataset(grids[2])
+    expected = steady_state_spectrum(source["elevation"].values, params_from_dataset(source))
+    assert float(ds["sigma_max"].values[2]) == pytest.approx(expected.sigma_max, rel=1e-9)
+    assert np.all(ds["sigma_max"].values < 0)
+    assert float(ds["relaxation_time"]) == pytest.approx(
+        params_from_dataset(source).relaxation_time(), rel=1e-12
+    )
     settings = StatisticsSettings(length=16.0, channel_threshold=16.0, beta_range=(1.0, 8.0))
     source = xr.open_dataset(grids[1])
     direct = steady_state_statistics(source["elevation"].values, 1.0, settings)

@@ -21,6 +21,10 @@ log = logging.getLogger("landvar.resolution")
 #: parameters that must agree between the grids of one case (the physics does not change)
 SHARED = ("m", "K", "D", "U")
 
+#: largest grid whose spectrum is computed by default: 401² (shift-invert on the augmented
+#: area-coupled system; 201² takes ~17 s, its factorisation grows faster than the nodes)
+STABILITY_MAX_NODES = 401 * 401
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
@@ -49,6 +53,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the grid whose error against the limit is reported [m] (default 1, the paper's)",
     )
     parser.add_argument(
+        "--stability-max-nodes",
+        type=int,
+        default=STABILITY_MAX_NODES,
+        help="compute sigma_max (leading eigenvalue of the linearised model) of every converged"
+        f" grid with at most this many nodes (default {STABILITY_MAX_NODES}; 0: none)",
+    )
+    parser.add_argument(
         "--ring-fraction",
         type=float,
         default=0.1,
@@ -70,6 +81,8 @@ def _check_options(args: argparse.Namespace) -> None:
         raise ValueError(f"--beta-range {lo:g} {hi:g}: must satisfy 0 < X_MIN < X_MAX [m]")
     if not 0 < args.ring_fraction < 0.5:
         raise ValueError(f"--ring-fraction {args.ring_fraction:g}: must be in (0, 0.5)")
+    if args.stability_max_nodes < 0:
+        raise ValueError(f"--stability-max-nodes {args.stability_max_nodes}: must be >= 0")
     if len(args.lem) < 3:
         raise ValueError(f"--lem: {len(args.lem)} file(s); the analysis needs at least 3 grids")
 
@@ -119,6 +132,29 @@ def _read_grids(args: argparse.Namespace):
     return runs, length
 
 
+def _lem_params(grid, params):
+    from landvar.lem import LEMParams
+
+    values = {key: float(params[key]) for key in SHARED}
+    return LEMParams(nx=grid.nx, ny=grid.ny, dx=grid.dx, **values)
+
+
+def _relaxation_time(run) -> float:
+    _, _, grid, _, params = run
+    return _lem_params(grid, params).relaxation_time()
+
+
+def _sigma_max(elevation, grid, params, converged: bool, max_nodes: int) -> float:
+    """Leading growth rate [1/yr] of a converged grid's steady state (NaN if not computed)."""
+    if not converged or grid.nx * grid.ny > max_nodes:
+        return math.nan
+    from landvar.lem import steady_state_spectrum
+
+    spectrum = steady_state_spectrum(elevation, _lem_params(grid, params))
+    log.info("dx %g m: sigma_max %.4g per yr", grid.dx, spectrum.sigma_max)
+    return float(spectrum.sigma_max)
+
+
 def run(args: argparse.Namespace) -> int:
     _check_options(args)
     inputs.check_output(args.out, inputs=args.lem)
@@ -161,6 +197,10 @@ def run(args: argparse.Namespace) -> int:
             "%s (dx %g m): %s", path, grid.dx, ", ".join(f"{k} {v:.4g}" for k, v in stats.items())
         )
     results = analyse(dx, table, args.reference_dx)
+    sigma = [
+        _sigma_max(elevation, grid, params, ok, args.stability_max_nodes)
+        for (_, _, grid, elevation, params), ok in zip(runs, converged, strict=True)
+    ]
 
     variables = {
         "dx": ("grid", np.asarray(dx)),
@@ -171,6 +211,8 @@ def run(args: argparse.Namespace) -> int:
             "grid",
             np.asarray([float(ds["max_residual"].values) for _, ds, _, _, _ in runs]),
         ),
+        "sigma_max": ("grid", np.asarray(sigma, dtype=float)),
+        "relaxation_time": ((), _relaxation_time(runs[0])),
         "all_converged": ((), np.int8(all(converged))),
         "reference_dx": ((), float(args.reference_dx)),
         "channel_threshold": ((), settings.channel_threshold),

@@ -58,7 +58,8 @@ def figure_grid_convergence(
         One per case: ``label`` (str), ``m``, ``ci``, ``reference_dx`` [m], ``surfaces`` (a list
         of (dx [m], elevation [m], converged) coarsest first) and, per statistic ``s`` of
         ``statistics``, ``s`` (values per grid, same order as ``dx``), ``dx``, ``s_limit``,
-        ``s_asymptotic`` and ``s_order``.
+        ``s_asymptotic`` and ``s_order``; optionally ``sigma_max`` [1/yr] per grid and
+        ``relaxation_time`` [yr] (an unstable grid's relief is titled so, in red).
     statistics : sequence of str
         The statistics to plot, one panel each.
     """
@@ -91,9 +92,14 @@ def _build(cases: Sequence[Mapping[str, object]], statistics: Sequence[str]) -> 
             _shade(ax, h, dx, vmax)
             ny, nx = h.shape
             title = f"dx = {dx:g} m ({ny}×{nx})"
+            sigma = np.asarray(case.get("sigma_max", [np.nan] * columns), dtype=float)
+            tr = float(case.get("relaxation_time", np.nan))
+            unstable = converged and col < sigma.size and sigma[col] > 0
             if not converged:
                 title += "\nnot converged"
-            ax.set_title(title, fontsize=7, color="black" if converged else "red")
+            elif unstable:
+                title += f"\nunstable: σ_max t_r = {sigma[col] * tr:.3g}"
+            ax.set_title(title, fontsize=7, color="red" if not converged or unstable else "black")
             if col == 0:
                 ax.set_ylabel(f"{case['label']}\nm = {case['m']:g}, {ci_label(case['ci'])}")
         cax = fig.add_subplot(top[row, columns])

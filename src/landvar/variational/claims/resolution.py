@@ -14,6 +14,9 @@ The verdict, fixed before any run was looked at:
   inconclusive (with the observed orders and the reasons);
 - every steady state of the case must have reached its residual tolerance; otherwise the row is
   inconclusive (an unconverged surface is not a steady state of the equation);
+- no grid's steady state may be linearly unstable (``sigma_max > 0``); otherwise the row is
+  inconclusive: a landscape would leave that state, so its statistics are not the ones the
+  finer grid's landscape has (grids whose spectrum was not computed are named in the note);
 - then the reference grid (the paper's dx = 1 m) resolves the steady state when the relative
   error of every judged statistic against its limit is at most :data:`RESOLVED_ERROR`, and does
   not (contradicted) when one exceeds it.
@@ -99,9 +102,27 @@ def measure_grid_resolution(
         if unconverged
         else ""
     )
-    conclusive = not pending and not unconverged
+    sigma = _arr(d, "sigma_max") if "sigma_max" in d else np.full(dx.size, math.nan)
+    tr = _num(d, "relaxation_time") if "relaxation_time" in d else math.nan
+    unstable = [
+        f"{_g(float(h))} m (σ_max t_r = {_g(float(rate) * tr)})"
+        for h, rate in zip(dx, sigma, strict=True)
+        if rate > 0
+    ]
+    unknown = [
+        f"{_g(float(h))} m"
+        for h, rate, ok in zip(dx, sigma, converged, strict=True)
+        if ok and not math.isfinite(float(rate))
+    ]
+    if unstable:
+        note += f". Linearly unstable: {', '.join(unstable)}"
+    if unknown:
+        note += f". Stability not computed: {', '.join(unknown)}"
+    conclusive = not pending and not unconverged and not unstable
     value = max(errors) if errors else math.nan
     summary = f"largest {_g(reference)} m error {_percent(value)}; " + "; ".join(parts)
+    if unstable:
+        summary = f"linearly unstable steady state at {', '.join(unstable)}; " + summary
     if unconverged:
         summary = f"not every grid converged ({', '.join(unconverged)}); " + summary
     return Measurement(
@@ -134,7 +155,7 @@ GRID_RESOLUTION = Claim(
     tolerance_text=f"every statistic within {RESOLVED_ERROR:.0%} of its dx → 0 limit (the "
     "smallest differences the paper reads off its steady states, e.g. β 0.43 against 0.5, "
     "are larger); inconclusive unless every statistic is in the asymptotic range and every "
-    "grid's steady state converged",
+    "grid's steady state converged and is linearly stable",
     corrected_statement=None,
     corrected_tolerance=None,
     measure=measure_grid_resolution,
