@@ -178,6 +178,7 @@ def test_every_nonlocal_job_ran_as_one_completed_slurm_job(runs: PipelineRuns) -
         "diagnose_ocn",
         "stability_lsa",
         "stability_discrete",
+        "resolution_analysis",
     }
 
     # sacct knows exactly the jobs snakemake submitted (all named after the run's id) ...
@@ -232,6 +233,7 @@ def test_slurm_jobs_ran_the_venvs_landvar_in_the_advised_environment(runs: Pipel
         "diagnose_ocn": "diagnose",
         "stability_lsa": "stability-lsa",
         "stability_discrete": "stability-discrete",
+        "resolution_analysis": "resolution",
     }
     for job_id, record in runs.jobs.items():
         # slurm_comment: rule_<rule>, then _wildcards_<values> for a rule with wildcards
@@ -279,10 +281,13 @@ def test_slurm_outputs_equal_a_local_run(runs: PipelineRuns) -> None:
     n_ocn = sum(1 for j in runs.planned if j.rule == "ocn_optimise")
     n_lsa = sum(1 for j in runs.planned if j.rule == "stability_lsa")
     n_stripe = sum(1 for j in runs.planned if j.rule == "stability_discrete")
-    assert n_lsa == n_stripe == 1
-    # params, steady state / network and diagnostics of each run, the stability analyses, their
-    # merge and the claims table
-    assert len(files) == 3 * (n_lem + n_ocn) + n_lsa + n_stripe + 2
+    n_diag = sum(1 for j in runs.planned if j.rule in ("diagnose_lem", "diagnose_ocn"))
+    n_res = sum(1 for j in runs.planned if j.rule == "resolution_analysis")
+    assert n_lsa == n_stripe == n_res == 1
+    # params and steady state / network of each run, the diagnostics of each run but the
+    # resolution runs (not diagnosed), the stability analyses, their merge, the resolution
+    # analysis and the claims table
+    assert len(files) == 2 * (n_lem + n_ocn) + n_diag + n_lsa + n_stripe + n_res + 2
     for rel in files:
         ds = io.read_dataset(runs.slurm / rel)
         assert "params_sha256" in ds.attrs, rel
