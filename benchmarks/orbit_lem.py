@@ -85,7 +85,7 @@ def run_dt(
     result = evolve(run, h0, fraction * p.relaxation_time(), progress=progress, observe=observe)
     wall = time.perf_counter() - start
     if save:
-        arrays = {f"sketches_{k}": np.array(v._sketches) for k, v in sketches.items()}
+        arrays = {f"sketches_{k}": v.sketches for k, v in sketches.items()}
         np.savez(f"{save}_dt{fraction:g}.npz", residuals=residuals, **arrays)
     row = {"dt": fraction, "steps": result.steps, "wall": wall, "converged": result.converged}
     min_lag = max(2, int(round(0.2 / fraction)))

@@ -132,25 +132,19 @@ def _read_grids(args: argparse.Namespace):
     return runs, length
 
 
-def _lem_params(grid, params):
-    from landvar.lem import LEMParams
-
-    values = {key: float(params[key]) for key in SHARED}
-    return LEMParams(nx=grid.nx, ny=grid.ny, dx=grid.dx, **values)
-
-
 def _relaxation_time(run) -> float:
-    _, _, grid, _, params = run
-    return _lem_params(grid, params).relaxation_time()
+    from landvar.lem import params_from_dataset
+
+    return params_from_dataset(run[1]).relaxation_time()
 
 
-def _sigma_max(elevation, grid, params, converged: bool, max_nodes: int) -> float:
+def _sigma_max(elevation, ds, grid, converged: bool, max_nodes: int) -> float:
     """Leading growth rate [1/yr] of a converged grid's steady state (NaN if not computed)."""
     if not converged or grid.nx * grid.ny > max_nodes:
         return math.nan
-    from landvar.lem import steady_state_spectrum
+    from landvar.lem import params_from_dataset, steady_state_spectrum
 
-    spectrum = steady_state_spectrum(elevation, _lem_params(grid, params))
+    spectrum = steady_state_spectrum(elevation, params_from_dataset(ds))
     log.info("dx %g m: sigma_max %.4g per yr", grid.dx, spectrum.sigma_max)
     return float(spectrum.sigma_max)
 
@@ -198,8 +192,8 @@ def run(args: argparse.Namespace) -> int:
         )
     results = analyse(dx, table, args.reference_dx)
     sigma = [
-        _sigma_max(elevation, grid, params, ok, args.stability_max_nodes)
-        for (_, _, grid, elevation, params), ok in zip(runs, converged, strict=True)
+        _sigma_max(elevation, ds, grid, ok, args.stability_max_nodes)
+        for (_, ds, grid, elevation, _), ok in zip(runs, converged, strict=True)
     ]
 
     variables = {

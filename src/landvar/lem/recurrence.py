@@ -69,6 +69,11 @@ class TrajectorySketch:
     def __len__(self) -> int:
         return len(self._sketches)
 
+    @property
+    def sketches(self) -> NDArray[np.float64]:
+        """The sketches so far, one row per surface (a copy)."""
+        return np.array(self._sketches)
+
     def add(self, h: ArrayLike) -> None:
         """Append the sketch of surface ``h`` (any shape with ``size`` values)."""
         flat = np.asarray(h, dtype=np.float64).ravel()
@@ -80,7 +85,7 @@ class TrajectorySketch:
 
     def misfit(self, lag: int, repeats: int = 2) -> Recurrence:
         """``misfit(lag)`` over the last ``(repeats + 1) * lag`` sketches."""
-        return _misfit(np.array(self._sketches), int(lag), int(repeats))
+        return _misfit(self.sketches, int(lag), int(repeats))
 
     def recurrence(self, min_lag: int = 2, repeats: int = 2) -> Recurrence | None:
         """The fundamental lag in ``[min_lag, len / (repeats + 1)]``, or None if the trajectory
@@ -94,7 +99,7 @@ class TrajectorySketch:
         lags = range(max(int(min_lag), 1), longest + 1)
         if not lags:
             return None
-        sketches = np.array(self._sketches)
+        sketches = self.sketches
         candidates = [_misfit(sketches, lag, int(repeats)) for lag in lags]
         least = min(c.misfit for c in candidates)
         return next(c for c in candidates if c.misfit <= 2.0 * least + 1e-9)
