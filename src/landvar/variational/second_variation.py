@@ -107,6 +107,19 @@ def _variation_cells(h: NDArray, G: NDArray, g: ArrayLike, dx: float):
     return Gs, gs, norm2
 
 
+def _line_cells(
+    elevation: ArrayLike, variation: ArrayLike, dx: float, m: float, K: float, U: float
+) -> tuple[NDArray, NDArray, NDArray, float, float]:
+    """What every derivative of J2 along ``variation`` starts from, after validation.
+
+    Returns ``(Gs, gs, norm2, p, c)``: the cell gradients of h and g on the cells where g's
+    gradient is nonzero, ``|Gs|²`` there, the exponent p and the factor ``(U/K)^(1/m) dx^d``.
+    """
+    h, G, dx = _gradients(elevation, dx)
+    Gs, gs, norm2 = _variation_cells(h, G, variation, dx)
+    return Gs, gs, norm2, exponent_p(m), prefactor(m, K, U) * dx**h.ndim
+
+
 def second_variation(
     elevation: ArrayLike, variation: ArrayLike, dx: float, m: float, K: float, U: float
 ) -> dict[str, float]:
@@ -129,10 +142,7 @@ def second_variation(
         ``cross_fraction`` = Σ|G|^(p−2)γ_⊥² / Σ|G|^(p−2)|γ|² (0 for along-flow variations);
         values in [m^(d+1) / m²] per unit ε² (J2 units over g²).
     """
-    h, G, dx = _gradients(elevation, dx)
-    Gs, gs, norm2 = _variation_cells(h, G, variation, dx)
-    p = exponent_p(m)
-    c = prefactor(m, K, U) * dx**h.ndim
+    Gs, gs, norm2, p, c = _line_cells(elevation, variation, dx, m, K, U)
     base = norm2 ** (p / 2.0 - 1.0)
     par2 = np.sum(Gs * gs, axis=0) ** 2 / norm2
     tot2 = np.sum(gs**2, axis=0)
@@ -157,10 +167,7 @@ def first_variation(
     ``(U/K)^(1/m) Σ_c dx^d p |G|^(p−2) G·γ``. At a D = 0 steady state it approximates ``p ∫ g``
     (module docstring), not 0.
     """
-    h, G, dx = _gradients(elevation, dx)
-    Gs, gs, norm2 = _variation_cells(h, G, variation, dx)
-    p = exponent_p(m)
-    c = prefactor(m, K, U) * dx**h.ndim
+    Gs, gs, norm2, p, c = _line_cells(elevation, variation, dx, m, K, U)
     return c * p * math.fsum(norm2 ** (p / 2.0 - 1.0) * np.sum(Gs * gs, axis=0))
 
 
@@ -208,10 +215,7 @@ def j2_line(
     eta = np.atleast_1d(np.asarray(eta, dtype=float))
     if eta.ndim != 1 or not np.all(np.isfinite(eta)) or np.any(np.abs(eta) >= 1.0):
         raise ValueError("eta must be a 1-D array of finite steps with |eta| < 1")
-    h, G, dx = _gradients(elevation, dx)
-    Gs, gs, norm2 = _variation_cells(h, G, variation, dx)
-    p = exponent_p(m)
-    c = prefactor(m, K, U) * dx**h.ndim
+    Gs, gs, norm2, p, c = _line_cells(elevation, variation, dx, m, K, U)
     scale = _step_scale(gs, norm2)
     eps = eta * scale
     delta = np.array([c * _increment(Gs, gs, norm2, p, e) for e in eps])
@@ -257,12 +261,8 @@ def second_variation_fd(
     eta = check_real(eta, "eta", positive=True)
     if eta > 0.1:
         raise ValueError(f"eta must be <= 0.1, got {eta}")
-    h, G, dx = _gradients(elevation, dx)
-    Gs, gs, norm2 = _variation_cells(h, G, variation, dx)
-    p = exponent_p(m)
-    c = prefactor(m, K, U) * dx**h.ndim
-    ratio = np.sqrt(norm2 / np.sum(gs**2, axis=0))
-    eps = eta * float(ratio.min())
+    Gs, gs, norm2, p, c = _line_cells(elevation, variation, dx, m, K, U)
+    eps = eta * _step_scale(gs, norm2)
     central = c * _second_difference(Gs, gs, norm2, p, eps) / eps**2
     if not richardson:
         return {"value": central, "central": central, "error_estimate": float("nan"), "eps": eps}
