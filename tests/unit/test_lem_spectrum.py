@@ -5,8 +5,10 @@ import math
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
 
-from landvar.lem import LEMParams, solve_steady_state, steady_state_residual
+from landvar.lem import LEMParams, solve_steady_state, spectrum, steady_state_residual
 from landvar.lem.spectrum import steady_state_spectrum
 from landvar.routing import route_dinf
 
@@ -91,6 +93,44 @@ def test_arnoldi_lists_every_eigenvalue_within_its_radius(channelled):
         for lam in inside:
             assert np.min(np.abs(spec.eigenvalues - lam)) <= 1e-8 * max(abs(lam), 1.0)
     assert spec.sigma_max == pytest.approx(dense.real.max(), rel=1e-8)
+
+
+@pytest.mark.parametrize("probe_rtol", [spectrum.PROBE_RTOL, -1.0])
+def test_both_factorisations_give_the_dense_leading_eigenvalues(
+    channelled, monkeypatch, probe_rtol
+):
+    # PROBE_RTOL = -1 rejects every diagonally pivoted LU, so the COLAMD fallback is used; both
+    # paths must reproduce the dense leading eigenvalues to ARPACK's tolerance (1e-10, here
+    # relative to max(|lambda|, 1 / t_r)).
+    p, h = channelled
+    monkeypatch.setattr(spectrum, "PROBE_RTOL", probe_rtol)
+    dense = steady_state_spectrum(h, p, method="dense").eigenvalues
+    spec = steady_state_spectrum(h, p, shifts=(0.0,), k=4, tol=1e-10, method="arnoldi")
+    scale = np.maximum(np.abs(spec.eigenvalues), 1.0 / spec.relaxation_time)
+    assert np.all(np.abs(dense[: spec.eigenvalues.size] - spec.eigenvalues) <= 1e-8 * scale)
+
+
+def test_the_diagonally_pivoted_lu_passes_its_probe(channelled, monkeypatch):
+    # On a channelled steady state the cheap factorisation is the one used (one splu call, its
+    # residual at round-off), so the fallback is a guard, not the common path.
+    from landvar.lem._state import Operators, coupled_matrix, evaluate, system_matrix
+
+    p, h = channelled
+    ops = Operators.build(p.grid)
+    state = evaluate(h.ravel().copy(), p, ops, strict=True)
+    big = sp.csc_matrix(coupled_matrix(state, p, ops, system_matrix(state, p, ops, 0.0)))
+    orderings = []
+
+    def recording_splu(matrix, permc_spec, **kwargs):
+        orderings.append(permc_spec)
+        return splu(matrix, permc_spec=permc_spec, **kwargs)
+
+    monkeypatch.setattr(spectrum, "splu", recording_splu)
+    lu = spectrum._factorize(big)
+    assert orderings == ["MMD_AT_PLUS_A"]
+    b = np.random.default_rng(3).standard_normal(big.shape[0])
+    x = lu.solve(b)
+    assert np.linalg.norm(big @ x - b) / np.linalg.norm(b) <= spectrum.PROBE_RTOL
 
 
 def test_bad_arguments_are_refused(channelled):

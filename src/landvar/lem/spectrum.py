@@ -40,6 +40,9 @@ DENSE_LIMIT = 400
 #: (a far shift converges slowly: its nearest eigenvalues are all at nearly the same distance)
 DEFAULT_SHIFTS = (0.0, 10.0)
 
+#: largest relative residual of the diagonally pivoted LU's probe solve (round-off is ~1e-12)
+PROBE_RTOL = 1e-9
+
 #: Arnoldi basis size: more than ARPACK's 2k + 1 because the leading eigenvalues cluster
 ARNOLDI_BASIS = 20
 
@@ -90,10 +93,31 @@ def _dense(state, p, ops) -> tuple[NDArray, NDArray]:
     return np.linalg.eig(jac)
 
 
+def _factorize(big: sp.csc_matrix):
+    """Sparse LU of the augmented shift-invert matrix, checked on a probe solve.
+
+    Minimum degree on A^T + A with diagonal pivots fills about half as much as COLAMD with
+    partial pivoting on these matrices (measured on 101² and 701 × 101 steady states), so each
+    of ARPACK's solves costs about half as much. Diagonal pivoting is not proven stable here
+    (the coupling blocks are not diagonally dominant), hence the probe: if the relative
+    residual of one solve is not finite or exceeds :data:`PROBE_RTOL`, the matrix is
+    refactorised with COLAMD and partial pivoting.
+    """
+    lu = splu(
+        big, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True)
+    )
+    # a fixed probe: reruns make the same choice, so their results stay bit-identical
+    probe = np.random.default_rng(1).standard_normal(big.shape[0])
+    residual = np.linalg.norm(big @ lu.solve(probe) - probe) / np.linalg.norm(probe)
+    if np.isfinite(residual) and residual <= PROBE_RTOL:
+        return lu
+    return splu(big, permc_spec="COLAMD")
+
+
 def _near(state, p, ops, sigma: float, k: int, tol: float) -> tuple[NDArray, NDArray, float]:
     """The k eigenvalues of J nearest ``sigma`` [1/yr], their eigenvectors and the radius."""
     mat = system_matrix(state, p, ops, sigma)  # sigma I - J_h
-    lu = splu(sp.csc_matrix(coupled_matrix(state, p, ops, mat)), permc_spec="COLAMD")
+    lu = _factorize(sp.csc_matrix(coupled_matrix(state, p, ops, mat)))
     n = ops.n
     pad = np.zeros(ops.grid.size)  # right-hand side of the area unknowns
 

@@ -35,7 +35,6 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 #: plausible observed orders (module docstring)
 ORDER_RANGE = (0.5, 3.0)
@@ -83,6 +82,8 @@ def _order(ratio: float, h1: float, h2: float, h3: float) -> float:
     f_lo, f_hi = _g(lo, h1, h2, h3) - ratio, _g(hi, h1, h2, h3) - ratio
     if not (f_lo < 0.0 < f_hi):
         return math.nan
+    from scipy.optimize import brentq  # here, not at import: scipy.optimize costs ~1 s to load
+
     return float(brentq(lambda p: _g(p, h1, h2, h3) - ratio, lo, hi, xtol=1e-14, rtol=1e-14))
 
 
