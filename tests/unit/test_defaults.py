@@ -57,7 +57,7 @@ def same(a, b) -> bool:
 
 LEM = "landvar.lem.params.LEMParams"
 OCN = "landvar.ocn.params.OCNParams"
-THRESHOLD = "landvar.stability.discrete.stripe_threshold"
+THRESHOLD = "landvar.stability.discrete.TransientSearch"
 STATS = "landvar.resolution.statistics.StatisticsSettings"
 
 
@@ -82,8 +82,8 @@ CASES = [
     ("ocn.link_length", ("field", OCN, "link_length")),
     ("stability.continuum.points", ("constant", "landvar.stability.continuum", "DEFAULT_POINTS")),
     ("stability.continuum.points", ("option", "stability_lsa", "points")),
-    ("stability.discrete.rtol", ("signature", THRESHOLD, "rtol")),
-    ("stability.discrete.seed", ("signature", THRESHOLD, "seed")),
+    ("stability.discrete.rtol", ("field", THRESHOLD, "rtol")),
+    ("stability.discrete.seed", ("field", THRESHOLD, "seed")),
     ("stability.discrete.period", ("option", "stability_discrete", "period")),
     ("stability.discrete.scan", ("option", "stability_discrete", "scan")),
     ("stability.discrete.dt", ("option", "stability_discrete", "dt")),
@@ -112,7 +112,6 @@ def test_schema_default_equals_its_source(key, source):
 
 def test_derived_options_equal_the_package():
     from landvar.stability.continuum import critical_ci
-    from landvar.stability.discrete import stripe_threshold
     from landvar.variational.diagnose import diagnose_network, diagnose_steady_state
 
     n_dual = option_default("diagnose", "n_dual")
@@ -125,10 +124,7 @@ def test_derived_options_equal_the_package():
         option_default("stability_lsa", "bracket")
         == inspect.signature(critical_ci).parameters["bracket"].default
     )
-    assert (
-        option_default("stability_discrete", "margin")
-        == inspect.signature(stripe_threshold).parameters["margin"].default
-    )
+    assert option_default("stability_discrete", "margin") == field_default(THRESHOLD, "margin")
     # the stripe width l of both stability commands is the schema's default domain length
     length = SCHEMA["$defs"]["domain"]["properties"]["length"]["default"]
     assert option_default("stability_lsa", "length") == length

@@ -53,7 +53,7 @@ def test_stability_lsa_file_and_its_claims_rows(tmp_path: Path) -> None:
 def test_stability_discrete_and_critical_files_and_the_claims(tmp_path: Path) -> None:
     # a coarse stripe (19 cells, dx = 5.3 m) keeps this quick; the numbers are checked against
     # the library call with the same arguments (the CLI adds nothing numerical)
-    from landvar.stability.discrete import PeriodicStripe, stripe_threshold
+    from landvar.stability.discrete import PeriodicStripe, TransientSearch, stripe_threshold
 
     lsa = tmp_path / "lsa.nc"
     base = ["stability-lsa", "--m", "1", "1.5", "--ci-curve", "20", "--points", "16"]
@@ -69,8 +69,7 @@ def test_stability_discrete_and_critical_files_and_the_claims(tmp_path: Path) ->
         columns=38,
         scan=range(4, 12),
         bracket=(15.0, 45.0),
-        dt=1e-2,
-        t_end=0.4,
+        search=TransientSearch(dt=1e-2, t_end=0.4),
     )
     assert ds["ci_critical_discrete"].item() == found.ci
     assert ds["wavelength_discrete"].item() == found.wavelength

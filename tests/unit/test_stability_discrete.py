@@ -12,6 +12,7 @@ from landvar.stability import critical_ci
 from landvar.stability.continuum import DINF_TURNING
 from landvar.stability.discrete import (
     PeriodicStripe,
+    TransientSearch,
     critical_ci_discrete,
     dominant_wavelength,
     perturbation_growth,
@@ -129,7 +130,9 @@ def test_threshold_does_not_depend_on_the_step():
         return PeriodicStripe(30, 58, WIDTH, 1.0, ci)
 
     found = [
-        critical_ci_discrete(stripe, bracket=(15.0, 45.0), dt=dt, t_end=0.8, rtol=1e-4).ci
+        critical_ci_discrete(
+            stripe, bracket=(15.0, 45.0), search=TransientSearch(dt=dt, t_end=0.8, rtol=1e-4)
+        ).ci
         for dt in (1e-2, 5e-3)
     ]
     assert found[0] == pytest.approx(found[1], rel=5e-3)
@@ -147,7 +150,9 @@ def test_discrete_threshold_approaches_the_dinf_continuum_theory():
     def stripe(ci):
         return PeriodicStripe(30, 58, WIDTH, 1.0, ci)
 
-    found = critical_ci_discrete(stripe, bracket=(15.0, 45.0), dt=1e-2, t_end=0.8, rtol=1e-3)
+    found = critical_ci_discrete(
+        stripe, bracket=(15.0, 45.0), search=TransientSearch(dt=1e-2, t_end=0.8, rtol=1e-3)
+    )
     assert found.ci == pytest.approx(dinf, rel=0.08)
     assert found.ci < 0.8 * continuum
     assert found.below.rate < 0 < found.above.rate
@@ -181,8 +186,7 @@ def test_a_bracket_without_a_sign_change_is_refused():
         critical_ci_discrete(
             lambda ci: PeriodicStripe(20, 38, WIDTH, 1.0, ci),
             bracket=(2.0, 5.0),
-            dt=1e-2,
-            t_end=0.4,
+            search=TransientSearch(dt=1e-2, t_end=0.4),
         )
 
 

@@ -21,10 +21,10 @@ log = logging.getLogger("landvar.stability-discrete")
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    from landvar.stability.discrete import stripe_threshold
+    from landvar.stability.discrete import TransientSearch
 
     def default(name: str):
-        return inputs.default_of(stripe_threshold, name)
+        return inputs.default_of(TransientSearch, name)
 
     parser.add_argument("--out", required=True, help="netCDF file to write")
     parser.add_argument("--m", type=float, required=True, help="area exponent m")
@@ -128,7 +128,12 @@ def run(args: argparse.Namespace) -> int:
     import xarray as xr
 
     from landvar import io
-    from landvar.stability.discrete import PeriodicStripe, extrapolated_rate, stripe_threshold
+    from landvar.stability.discrete import (
+        PeriodicStripe,
+        TransientSearch,
+        extrapolated_rate,
+        stripe_threshold,
+    )
 
     ny = args.cells + 1
     dx = args.width / args.cells
@@ -151,11 +156,9 @@ def run(args: argparse.Namespace) -> int:
         columns=nx,
         scan=scan.astype(int),
         bracket=tuple(args.bracket),
-        dt=args.dt,
-        t_end=args.t_end,
-        seed=args.seed,
-        rtol=args.rtol,
-        margin=args.margin,
+        search=TransientSearch(
+            dt=args.dt, t_end=args.t_end, seed=args.seed, rtol=args.rtol, margin=args.margin
+        ),
     )
     crit = found.critical
     log.info(

@@ -371,6 +371,34 @@ def extrapolated_rate(
 
 
 @dataclass(frozen=True)
+class TransientSearch:
+    """How a threshold search runs its transients and when it stops (the settings that
+    :func:`critical_ci_discrete` and :func:`stripe_threshold` share, defaults written once).
+
+    Parameters
+    ----------
+    dt, t_end : float
+        Step and length of each transient, in units of ``l² / D`` (:func:`perturbation_growth`).
+    seed : int
+        Seed of each transient's perturbation.
+    rtol : float
+        Relative tolerance of CI_cr (Brent on log CI).
+    margin : float
+        Relative offset of the confirming transients, at ``CI_cr (1 ∓ margin)``.
+    """
+
+    dt: float
+    t_end: float
+    seed: int = 0
+    rtol: float = 1e-3
+    margin: float = 0.02
+
+    def growth(self, stripe: PeriodicStripe) -> GrowthRate:
+        """The growth rate of ``stripe`` by one transient of this search."""
+        return perturbation_growth(stripe, t_end=self.t_end, dt=self.dt, seed=self.seed)
+
+
+@dataclass(frozen=True)
 class DiscreteThreshold:
     """CI_cr of the discrete stripe and the transients that bracket it."""
 
@@ -390,26 +418,21 @@ def critical_ci_discrete(
     make_stripe: Callable[[float], PeriodicStripe],
     *,
     bracket: tuple[float, float],
-    dt: float,
-    t_end: float,
-    seed: int = 0,
-    rtol: float = 1e-3,
-    margin: float = 0.02,
+    search: TransientSearch,
 ) -> DiscreteThreshold:
     """The CI where the transient growth rate changes sign (Brent on log CI), confirmed by
-    transients at ``CI_cr (1 ∓ margin)`` that decay and grow.
+    transients at ``CI_cr (1 ∓ search.margin)`` that decay and grow.
 
     ``make_stripe(ci)`` builds the stripe at one CI. ValueError if the rate does not change
     sign over ``bracket`` or the confirmation fails.
     """
     evaluations = 0
+    margin = search.margin
 
     def rate(log_ci: float) -> float:
         nonlocal evaluations
         evaluations += 1
-        return perturbation_growth(
-            make_stripe(math.exp(log_ci)), t_end=t_end, dt=dt, seed=seed
-        ).rate
+        return search.growth(make_stripe(math.exp(log_ci))).rate
 
     lo, hi = math.log(bracket[0]), math.log(bracket[1])
     r_lo, r_hi = rate(lo), rate(hi)
@@ -418,9 +441,9 @@ def critical_ci_discrete(
             f"the discrete growth rate does not change sign over CI in [{bracket[0]:g}, "
             f"{bracket[1]:g}] ({r_lo:.3g}, {r_hi:.3g})"
         )
-    ci = math.exp(brentq(rate, lo, hi, xtol=rtol, rtol=rtol))
-    below = perturbation_growth(make_stripe(ci * (1 - margin)), t_end=t_end, dt=dt, seed=seed)
-    above = perturbation_growth(make_stripe(ci * (1 + margin)), t_end=t_end, dt=dt, seed=seed)
+    ci = math.exp(brentq(rate, lo, hi, xtol=search.rtol, rtol=search.rtol))
+    below = search.growth(make_stripe(ci * (1 - margin)))
+    above = search.growth(make_stripe(ci * (1 + margin)))
     if not (below.rate < 0.0 < above.rate):
         raise ValueError(
             f"CI_cr = {ci:.4g} is not confirmed: rates {below.rate:.3g} at "
@@ -456,11 +479,7 @@ def stripe_threshold(
     columns: int,
     scan: Sequence[int],
     bracket: tuple[float, float],
-    dt: float,
-    t_end: float,
-    seed: int = 0,
-    rtol: float = 1e-3,
-    margin: float = 0.02,
+    search: TransientSearch,
 ) -> StripeThreshold:
     """CI_cr of the discrete stripe as the minimum over wavelengths, in three steps.
 
@@ -472,23 +491,18 @@ def stripe_threshold(
        the size of that error.)
     3. :func:`critical_ci_discrete` on the stripe of that period, bracketed around step 1.
 
-    ValueError if the fastest period lies at an end of ``scan`` (widen it).
+    Every transient runs as ``search`` says. ValueError if the fastest period lies at an end of
+    ``scan`` (widen it).
     """
-    search = critical_ci_discrete(
-        lambda ci: make_stripe(ci, columns), bracket=bracket, dt=dt, t_end=t_end, seed=seed,
-        rtol=rtol, margin=margin,
-    )  # fmt: skip
+    long_stripe = critical_ci_discrete(
+        lambda ci: make_stripe(ci, columns), bracket=bracket, search=search
+    )
     periods = np.asarray(sorted(set(int(c) for c in scan)), dtype=np.int64)
     if periods.size < 3 or periods[0] < 3:
         raise ValueError(
             f"scan needs at least 3 periods of >= 3 columns, got {[int(p) for p in periods]}"
         )
-    rates = np.array(
-        [
-            perturbation_growth(make_stripe(search.ci, int(nx)), t_end=t_end, dt=dt, seed=seed).rate
-            for nx in periods
-        ]
-    )
+    rates = np.array([search.growth(make_stripe(long_stripe.ci, int(nx))).rate for nx in periods])
     best = int(np.argmax(rates))
     if best in (0, periods.size - 1):
         raise ValueError(
@@ -497,21 +511,18 @@ def stripe_threshold(
         )
     nx = int(periods[best])
 
-    # the fastest period grows at search.ci, so its threshold lies a little below: try a tight
-    # bracket first, the configured low end if that holds no sign change
+    # the fastest period grows at the long stripe's CI_cr, so its threshold lies a little below:
+    # try a tight bracket first, the configured low end if that holds no sign change
     def on_period(ci: float) -> PeriodicStripe:
         return make_stripe(ci, nx)
 
-    high = search.ci * (1 + margin)
+    margin = search.margin
+    high = long_stripe.ci * (1 + margin)
     try:
         critical = critical_ci_discrete(
-            on_period, bracket=(search.ci * (1 - 4 * margin), high), dt=dt, t_end=t_end,
-            seed=seed, rtol=rtol, margin=margin,
-        )  # fmt: skip
+            on_period, bracket=(long_stripe.ci * (1 - 4 * margin), high), search=search
+        )
     except ValueError:
-        critical = critical_ci_discrete(
-            on_period, bracket=(bracket[0], high), dt=dt, t_end=t_end, seed=seed, rtol=rtol,
-            margin=margin,
-        )  # fmt: skip
-    dx = make_stripe(search.ci, nx).dx
-    return StripeThreshold(search, periods, rates, critical, nx, dx)
+        critical = critical_ci_discrete(on_period, bracket=(bracket[0], high), search=search)
+    dx = make_stripe(long_stripe.ci, nx).dx
+    return StripeThreshold(long_stripe, periods, rates, critical, nx, dx)
