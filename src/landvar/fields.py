@@ -293,6 +293,9 @@ DIAGNOSTICS = _fields(
         "confluences": ((), "1", "confluences of the channel network"),
         "bifurcation_angle_mean": ((), "degree", "mean bifurcation angle over 5 links"),
         "bifurcation_angle_median": ((), "degree", "median bifurcation angle over 5 links"),
+        "valley_area": ((), "m2", "area of the concave-up (5-point Laplacian > 0) interior nodes"),
+        "channel_length": ((), "m", "length of the D8 channel links (dx or sqrt(2) dx each)"),
+        "valley_width": ((), "m", "valley area over channel length: mean valley width"),
         "dual_exhaustive_n_valid": ((), "1", "valid moves among every (node, direction) pair"),
         "dual_exhaustive_frac_increase_nonneutral": (
             (),
@@ -558,6 +561,20 @@ RESOLUTION = {
             "beta_x_max": ((), "m", "upper end of the exceedance fit range of a"),
             "ring_distance": ((), "m", "distance of the valley-count ring from the edges"),
             "length": ((), "m", "distance l between the h = 0 edges used in CI"),
+            "network_channel_heads": (
+                ("grid",), "1", "channel heads of the D8 network (channels a > l/2)"
+            ),
+            "network_strahler_max": (
+                ("grid",), "1", "largest Strahler order of the D8 channel network"
+            ),
+            "network_bifurcation_angle_mean": (
+                ("grid",), "degree",
+                "mean bifurcation angle over the reference grid's 5 links (the same length)",
+            ),
+            "network_valley_width": (
+                ("grid",), "m", "concave-up area over D8 channel length: mean valley width"
+            ),
+            "network_channel_length": (("grid",), "m", "length of the D8 channel links"),
         }
     ),
     **_fields(

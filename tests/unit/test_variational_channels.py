@@ -1,4 +1,5 @@
-"""Channel networks: Strahler orders, heads and bifurcation angles on hand-built networks."""
+"""Channel networks: Strahler orders, heads, bifurcation angles and valley widths on hand-built
+networks and analytic surfaces."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from landvar.variational.channels import (
     channel_mask,
     channel_statistics,
     strahler_orders,
+    valley_width,
 )
 
 NX = NY = 9
@@ -60,6 +62,12 @@ def test_bifurcation_angle_of_a_right_angle_fork():
     # over one link only the neighbours count: (3, 4) and (2, 3) seen from (2, 4) are at 90°,
     # and (4, 3), (4, 5) from (3, 4) too
     np.testing.assert_allclose(bifurcation_angles(rec, channel, NX, reach=1), [90.0, 90.0])
+    # channel_statistics passes its reach on (threshold 0.5 m: every routed node of the fork)
+    stats = channel_statistics(rec, (NY, NX), 1.0, 0.5, reach=1)
+    assert stats["bifurcation_angle_mean"] == pytest.approx(90.0, abs=1e-12)
+    assert channel_statistics(rec, (NY, NX), 1.0, 0.5)["bifurcation_angle_mean"] == (
+        pytest.approx((expected + 90.0) / 2, abs=1e-12)
+    )
 
 
 def test_channel_mask_and_statistics_on_a_line():
@@ -92,3 +100,51 @@ def test_validation():
         bifurcation_angles(rec, channel, NX, reach=0)
     with pytest.raises(ValueError, match="shape"):
         channel_statistics(rec, (3, 3), 1.0, 1.0)
+    with pytest.raises(ValueError, match="reach"):
+        channel_statistics(rec, (NY, NX), 1.0, 1.0, reach=0)
+
+
+def trough(dx: float, half_width: float = 10.3, lx: float = 30.0, ly: float = 40.0):
+    """h = -cos(π u / (2 w)), u = y - ly/2: concave up exactly where |u| < w (the 5-point
+    second difference of cos(k r) is 2(cos k - 1) cos(k r), so its sign is cos's), with a
+    hand-built channel along the floor row u = 0 flowing to the outlet column x = 0."""
+    ny, nx = round(ly / dx) + 1, round(lx / dx) + 1
+    u = np.arange(ny)[:, None] * dx - ly / 2
+    h = np.repeat(-np.cos(np.pi * u / (2 * half_width)), nx, axis=1)
+    rec = np.full(ny * nx, -1, dtype=np.int64)
+    r0 = (ny - 1) // 2
+    for c in range(1, nx - 1):
+        rec[r0 * nx + c] = r0 * nx + c - 1
+    return h, rec, nx, ny
+
+
+def test_valley_width_counts_the_concave_band_over_the_channel_length():
+    h, rec, nx, ny = trough(1.0)
+    out = valley_width(h, rec, 1.0, 1e-9)
+    # rows |u| < 10.3 m at dx = 1 m: u = -10 ... 10, 21 rows of nx - 2 interior columns
+    assert out["valley_area"] == 21 * (nx - 2)
+    assert out["channel_length"] == nx - 2  # one cardinal link per channel node
+    assert out["valley_width"] == pytest.approx(21.0, rel=1e-12)
+
+
+@pytest.mark.parametrize("dx", [1.0, 0.5, 0.25, 0.125])
+def test_valley_width_converges_to_the_band_width_under_refinement(dx):
+    # the band holds the rows with |u| < w: between 2w/dx - 1 and 2w/dx + 1 of them, so the
+    # width is 2w within one cell at every dx (a physical-unit statistic)
+    h, rec, _, _ = trough(dx)
+    assert abs(valley_width(h, rec, dx, 1e-9)["valley_width"] - 2 * 10.3) <= dx
+
+
+def test_diagonal_links_count_root_two_cells_and_no_channel_gives_nan():
+    n = 7
+    h = np.zeros((n, n))
+    rec = np.full(n * n, -1, dtype=np.int64)
+    for k in range(1, n - 1):  # (k, k) -> (k - 1, k - 1), the outlet at the corner
+        rec[k * n + k] = (k - 1) * n + (k - 1)
+    out = valley_width(h, rec, 2.0, 1e-9)
+    assert out["channel_length"] == pytest.approx((n - 2) * np.sqrt(2.0) * 2.0, rel=1e-12)
+    assert out["valley_area"] == 0.0  # a flat surface has no concave node
+    flat = valley_width(h, np.full(n * n, -1, dtype=np.int64), 2.0, 1e-9)
+    assert flat["channel_length"] == 0.0 and np.isnan(flat["valley_width"])
+    with pytest.raises(ValueError, match="receivers has"):
+        valley_width(h, rec[:-1], 2.0, 1e-9)

@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 
+from landvar.resolution import STATISTICS
 from landvar.variational import claims as cl
 from landvar.variational.claims import (
     CONTRADICTED,
@@ -633,14 +634,34 @@ def test_objective_trend():
     assert math.isnan(objective_trend([5.0, 6.0], 0.5)["objective_physical_change"])
 
 
-def channel_run(m, ci, heads, order, angle, cells=5.0, confluences=None):
-    """A diffusive steady state with channel statistics; ``cells`` = ℓ_D / dx."""
+def channel_run(m, ci, heads, order, angle, cells=5.0, confluences=None, width=None):
+    """A diffusive steady state with channel statistics; ``cells`` = ℓ_D / dx; the valley
+    width [m] rises with m unless given."""
     return lem(
         m=m, ci=ci, D=0.005, dx=1.0, length=100.0, diffusive_length_cells=cells,
         channel_nodes=10 * heads, channel_heads=heads, strahler_max=order,
         confluences=heads - 1 if confluences is None else confluences,
-        bifurcation_angle_mean=angle,
+        bifurcation_angle_mean=angle, valley_width=2.0 * m if width is None else width,
     )  # fmt: skip
+
+
+def study(m, ci, heads, angles, widths, converged=(1, 1, 1), sigma=(-1.0, -1.0, np.nan)):
+    """A grid-convergence record (dx 1, 0.5, 0.25 m) with its network statistics per grid
+    (its judged statistics not in the asymptotic range: its own row is inconclusive)."""
+    judged = {}
+    for name in STATISTICS:
+        judged[name] = np.array([1.2, 1.1, 1.05])
+        judged[f"{name}_asymptotic"] = np.array(0)
+        judged[f"{name}_reason"] = "the differences change sign"
+    return judged | {
+        "reference_dx": np.array(1.0), "relaxation_time": np.array(2000.0),
+        "kind": "resolution", "case": f"square_m{m:g}_ci{ci:g}", "m": np.float64(m),
+        "ci": np.float64(ci), "dx": np.array([1.0, 0.5, 0.25]),
+        "converged": np.array(converged), "sigma_max": np.array(sigma, dtype=float),
+        "network_channel_heads": np.array(heads, dtype=float),
+        "network_bifurcation_angle_mean": np.array(angles, dtype=float),
+        "network_valley_width": np.array(widths, dtype=float),
+    }  # fmt: skip
 
 
 def lsa(crit):
@@ -690,6 +711,32 @@ def test_branching_with_m():
     assert verdict_of("branching-with-m", runs).verdict == CONTRADICTED
     # one m per CI: nothing to compare
     assert verdict_of("branching-with-m", runs[:1]).verdict == NOT_MEASURED
+    # more heads and higher angles with m but narrower valleys ("wider channels" fails): the
+    # corrected statement (angles) holds
+    runs = [
+        channel_run(m, 100.0, h, 2, a, width=w)
+        for m, h, a, w in ((0.5, 10, 27, 8.0), (1.5, 20, 94, 4.9))
+    ]
+    row = verdict_of("branching-with-m", runs)
+    assert row.verdict == CORRECTED and "valley width False" in row.measurement.note
+
+
+def test_branching_with_m_reads_the_grid_convergence_study():
+    # m = 1 and 1.5 at CI 1e3 on three grids: heads and widths fall, angles rise -> corrected,
+    # from the study alone (no default run to compare)
+    m1 = study(1.0, 1e3, [48, 70, 83], [83.5, 92.7, 88.2], [3.9, 3.0, 2.6])
+    m15 = study(1.5, 1e3, [25, 28, 45], [93.7, 101.2, 91.9], [2.2, 1.7, 1.5])
+    row = verdict_of("branching-with-m", [m1, m15])
+    assert row.verdict == CORRECTED and row.measurement.value == 3.0
+    assert "dx 0.25 m: m = 1 83 heads, 88.2°, 2.6 m, m = 1.5 45 heads" in row.measurement.summary
+    # a grid whose angle trend reverses is skipped when it did not converge or is unstable
+    bad = dict(m15, network_bifurcation_angle_mean=np.array([93.7, 80.0, 91.9]))
+    assert verdict_of("branching-with-m", [m1, bad]).verdict == CONTRADICTED
+    for skipped in ({"converged": np.array([1, 0, 1])}, {"sigma_max": np.array([-1.0, 2.0, 0])}):
+        row = verdict_of("branching-with-m", [m1, dict(bad, **skipped)])
+        assert row.verdict == CORRECTED and row.measurement.value == 2.0
+    # one case per CI: nothing to compare
+    assert verdict_of("branching-with-m", [m1]).verdict == NOT_MEASURED
 
 
 def test_branching_averages_seeds_and_skips_undefined_angles():

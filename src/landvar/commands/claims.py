@@ -78,7 +78,8 @@ def run(args: argparse.Namespace) -> int:
         # every grid is kept, converged or not: the row says when one did not
         record = {name: np.asarray(var.values) for name, var in ds.variables.items()}
         reasons = {k: str(v) for k, v in ds.attrs.items() if k.endswith("_reason")}
-        diags.append({**record, **reasons, "kind": "resolution", "case": str(ds.attrs["case"])})
+        case = {"case": str(ds.attrs["case"]), "m": ds.attrs["param_m"], "ci": ds.attrs["param_ci"]}
+        diags.append({**record, **reasons, "kind": "resolution", **case})
     rows = evaluate(diags)
     records = rows_to_records(rows)
     columns = {}

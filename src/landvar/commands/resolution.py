@@ -21,6 +21,16 @@ log = logging.getLogger("landvar.resolution")
 #: parameters that must agree between the grids of one case (the physics does not change)
 SHARED = ("m", "K", "D", "U")
 
+#: the channel network's statistics of each grid (landvar.variational.channels: D8 network,
+#: channels a > l/2), reported beside the convergence analysis for the claims of §2
+NETWORK = (
+    "channel_heads",
+    "strahler_max",
+    "bifurcation_angle_mean",
+    "valley_width",
+    "channel_length",
+)
+
 #: largest grid whose spectrum is computed by default: 401² (shift-invert on the augmented
 #: area-coupled system; 201² takes ~17 s, its factorisation grows faster than the nodes)
 STABILITY_MAX_NODES = 401 * 401
@@ -149,6 +159,28 @@ def _sigma_max(elevation, ds, grid, converged: bool, max_nodes: int) -> float:
     return float(spectrum.sigma_max)
 
 
+def _network_statistics(elevation, dx: float, length: float, reference_dx: float) -> dict:
+    """:data:`NETWORK` of one grid's steady state; bifurcation angles over the same length on
+    every grid (``ANGLE_REACH`` links of the reference grid). NaN if the D8 network has pits."""
+    from landvar.variational.channels import (
+        ANGLE_REACH,
+        CHANNEL_FRACTION,
+        channel_statistics,
+        valley_width,
+    )
+    from landvar.variational.dual import d8_receivers
+
+    try:
+        receivers = d8_receivers(elevation, dx)
+    except ValueError:  # interior pits: no steepest-descent network
+        return dict.fromkeys(NETWORK, math.nan)
+    threshold = CHANNEL_FRACTION * length
+    reach = max(1, round(ANGLE_REACH * reference_dx / dx))
+    stats = channel_statistics(receivers, elevation.shape, dx, threshold, reach=reach)
+    stats.update(valley_width(elevation, receivers, dx, threshold))
+    return {name: float(stats[name]) for name in NETWORK}
+
+
 def run(args: argparse.Namespace) -> int:
     _check_options(args)
     inputs.check_output(args.out, inputs=args.lem)
@@ -181,11 +213,16 @@ def run(args: argparse.Namespace) -> int:
 
     dx = [grid.dx for _, _, grid, _, _ in runs]
     table = {name: [] for name in STATISTICS}
+    network = {name: [] for name in NETWORK}
     converged = []
     for path, ds, grid, elevation, _ in runs:
         stats = steady_state_statistics(elevation, grid.dx, settings)
         for name in STATISTICS:
             table[name].append(stats[name])
+        for name, value in _network_statistics(
+            elevation, grid.dx, length, args.reference_dx
+        ).items():
+            network[name].append(value)
         converged.append(inputs.flag(ds, path, "converged"))
         log.info(
             "%s (dx %g m): %s", path, grid.dx, ", ".join(f"{k} {v:.4g}" for k, v in stats.items())
@@ -215,6 +252,8 @@ def run(args: argparse.Namespace) -> int:
         "ring_distance": ((), ring),
         "length": ((), length),
     }
+    for name in NETWORK:
+        variables[f"network_{name}"] = ("grid", np.asarray(network[name], dtype=float))
     reasons = {}
     for name in STATISTICS:
         convergence, error = results[name]

@@ -19,9 +19,18 @@ statement countable on a steady state's steepest-descent (D8) network
   donor's main stem (always following the largest channel donor); a stem shorter than ``reach``
   ends at its head. On a D8 lattice angles over one link are multiples of 45°; over five links
   they resolve ~10°.
+- **Valley width** [m]: the area of the *valley zone* over the length of the channel network.
+  The valley zone is the set of interior nodes where the surface is concave up, ``Δ₅h > 0``
+  (5-point Laplacian): at a steady state of ``D Δh − K a^m |∇h| + U = 0`` exactly the nodes
+  where channel erosion exceeds uplift and diffusion fills in, so valley sides count and
+  convex hillslopes do not. The length sums each channel node's D8 link to its receiver (dx
+  cardinal, √2 dx diagonal). The zone also holds the hollows above the channel heads, so the
+  width is a mean over the whole network, not a cross-section.
 """
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from numba import njit
@@ -31,6 +40,10 @@ from landvar import graph
 
 #: links up each tributary over which a bifurcation angle is measured
 ANGLE_REACH = 5
+
+#: the pipeline's channel threshold as a fraction of the CI length l: the unchannelled stripe's
+#: largest a is l/2, so a surface without converging flow has no channel nodes
+CHANNEL_FRACTION = 0.5
 
 
 @njit(cache=True)
@@ -179,9 +192,14 @@ def bifurcation_angles(
 
 
 def channel_statistics(
-    receivers: ArrayLike, shape: tuple[int, int], dx: float, threshold: float
+    receivers: ArrayLike,
+    shape: tuple[int, int],
+    dx: float,
+    threshold: float,
+    reach: int = ANGLE_REACH,
 ) -> dict[str, float]:
-    """Counts of one network's channels at ``threshold`` [m] (module docstring).
+    """Counts of one network's channels at ``threshold`` [m] (module docstring), bifurcation
+    angles over ``reach`` links.
 
     Returns
     -------
@@ -191,6 +209,8 @@ def channel_statistics(
         (NaN without a confluence).
     """
     ny, nx = int(shape[0]), int(shape[1])
+    if isinstance(reach, bool) or not isinstance(reach, int) or reach < 1:
+        raise ValueError(f"reach must be a positive integer, got {reach!r}")
     if np.size(receivers) != ny * nx:
         raise ValueError(f"receivers has {np.size(receivers)} nodes, shape {shape} needs {ny * nx}")
     rec = _network(receivers)  # validated once; the kernels below take it as it is
@@ -199,7 +219,7 @@ def channel_statistics(
     has_donor = np.zeros(rec.size, dtype=bool)
     has_donor[rec[ch & (rec >= 0)]] = True
     area, _ = graph.accumulate_nodes(rec)
-    angles = _angles(rec, ch, area.astype(np.float64), nx, ANGLE_REACH)
+    angles = _angles(rec, ch, area.astype(np.float64), nx, reach)
     nan = float("nan")
     return {
         "channel_threshold": float(threshold),
@@ -209,4 +229,46 @@ def channel_statistics(
         "confluences": int(angles.size),
         "bifurcation_angle_mean": float(angles.mean()) if angles.size else nan,
         "bifurcation_angle_median": float(np.median(angles)) if angles.size else nan,
+    }
+
+
+def valley_width(
+    elevation: ArrayLike, receivers: ArrayLike, dx: float, threshold: float
+) -> dict[str, float]:
+    """Mean valley width [m] of a surface's channel network (module docstring).
+
+    Parameters
+    ----------
+    elevation : array_like (ny, nx)
+        The surface [m]; edge nodes are outlets and never in the valley zone.
+    receivers : array_like
+        Its D8 network (flat node indices, -1 at outlets), as for :func:`channel_mask`.
+    dx : float
+        Grid spacing [m].
+    threshold : float
+        Channel threshold on the D8 specific area ``a = A/dx`` [m].
+
+    Returns
+    -------
+    dict
+        ``valley_area`` [m²] (concave-up interior nodes × dx²), ``channel_length`` [m] and
+        ``valley_width`` = their ratio [m] (NaN without channel nodes).
+    """
+    h = np.asarray(elevation, dtype=np.float64)
+    if h.ndim != 2 or min(h.shape) < 3:
+        raise ValueError(f"elevation must be 2-D with at least 3 x 3 nodes, got {h.shape}")
+    rec = _network(receivers)
+    if rec.size != h.size:
+        raise ValueError(f"receivers has {rec.size} nodes, elevation {h.size}")
+    nx = h.shape[1]
+    lap = h[2:, 1:-1] + h[:-2, 1:-1] + h[1:-1, 2:] + h[1:-1, :-2] - 4.0 * h[1:-1, 1:-1]
+    area = float(np.count_nonzero(lap > 0.0)) * dx * dx
+    nodes = np.flatnonzero(channel_mask(rec, dx, threshold))
+    down = rec[nodes]  # a channel node always has a receiver (outlets are not channel nodes)
+    diagonal = (nodes % nx != down % nx) & (nodes // nx != down // nx)
+    length = float(np.sum(np.where(diagonal, math.sqrt(2.0), 1.0))) * dx
+    return {
+        "valley_area": area,
+        "channel_length": length,
+        "valley_width": area / length if length > 0 else float("nan"),
     }

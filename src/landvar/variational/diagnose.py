@@ -20,7 +20,7 @@ from landvar.exceedance import (
 )
 from landvar.variational import dual
 from landvar.variational import second_variation as sv
-from landvar.variational.channels import channel_statistics
+from landvar.variational.channels import CHANNEL_FRACTION, channel_statistics, valley_width
 from landvar.variational.facet_j2 import FacetJ2
 from landvar.variational.identities import (
     check_exponent,
@@ -59,9 +59,8 @@ def _ci(K: float, D: float, length: float, m: float) -> float:
 #: cell gradient away from 0; ±0.5 changes the most sensitive cell's gradient by half).
 SV_LINE_STEPS = np.linspace(-0.5, 0.5, 21)
 
-#: channel nodes have a D8 specific area above this fraction of l (the unchannelled stripe's
-#: largest a is l/2: landvar.variational.channels)
-CHANNEL_THRESHOLD = 0.5
+#: channel nodes have a D8 specific area above this fraction of l (channels.CHANNEL_FRACTION)
+CHANNEL_THRESHOLD = CHANNEL_FRACTION
 
 #: what the greedy walk to the nearest local optimum reports (dual.greedy_distance)
 GREEDY_PARTS = ("moves", "changed_fraction", "rel_energy_change", "remaining")
@@ -400,6 +399,7 @@ def diagnose_steady_state(
         out.update(_dual_controls(receivers, h.shape, m, seed, n_dual))
         # channels: a above what an unchannelled stripe of width l reaches (l/2)
         out.update(channel_statistics(receivers, h.shape, dx, CHANNEL_THRESHOLD * length))
+        out.update(valley_width(h, receivers, dx, CHANNEL_THRESHOLD * length))
     return out
 
 

@@ -144,42 +144,105 @@ def measure_branching_ci(diags: Diagnostics, claim: Claim) -> Measurement:
     )
 
 
+def _study_groups(diags: Diagnostics) -> dict[tuple[float, float], list[tuple[float, dict]]]:
+    """(CI, dx) -> [(m, network statistics)] over the grid-convergence study's cases: the grids
+    whose steady state converged and is not linearly unstable (a grid without a spectrum is
+    kept), for the CIs that two or more cases share."""
+    found: dict[tuple[float, float], list[tuple[float, dict]]] = {}
+    for d in (d for d in diags if d.get("kind") == "resolution"):
+        m, ci = _num(d, "m"), _num(d, "ci")
+        dx, converged = _arr(d, "dx"), _arr(d, "converged")
+        sigma = _arr(d, "sigma_max") if "sigma_max" in d else np.full(dx.size, np.nan)
+        if not (np.isfinite(m) and np.isfinite(ci)) or f"network_{NETWORK_KEYS[0]}" not in d:
+            continue
+        for i, step in enumerate(dx):
+            if converged[i] != 1 or sigma[i] > 0.0:
+                continue
+            stats = {key: float(_arr(d, f"network_{key}")[i]) for key in NETWORK_KEYS}
+            found.setdefault((ci, float(step)), []).append((m, stats))
+    return {
+        key: sorted(group, key=lambda item: item[0])
+        for key, group in sorted(found.items())
+        if len({m for m, _ in group}) >= 2
+    }
+
+
+#: the network statistics of a grid-convergence record that the m comparison reads
+NETWORK_KEYS = ("channel_heads", "bifurcation_angle_mean", "valley_width")
+
+
+def _trends(heads, widths, angles) -> tuple[bool, bool, bool]:
+    """Whether heads, valley widths and (finite) angles each rise strictly with m."""
+    return (
+        _rising(heads),
+        _rising(widths),
+        _rising([a for a in angles if np.isfinite(a)]),  # over the m that have a confluence
+    )
+
+
 def measure_branching_m(diags: Diagnostics, claim: Claim) -> Measurement:
-    """Higher m, at equal CI and grid: more branching (channel heads) and higher bifurcation
-    angles, on resolved channelled runs; the corrected statement keeps the angles only."""
+    """Higher m, at equal CI and grid: more branching (channel heads), wider valleys (valley
+    width) and higher bifurcation angles. Judged on resolved channelled runs of one grid, and
+    on every grid of the grid-convergence study where two or more m share a CI; the corrected
+    statement keeps the angles only."""
     runs = [d for d in _lem(diags) if _measured(d) and _resolved(d) and _channelled(d)]
     by_ci: dict[tuple[float, int, int], list] = {}
     for d in runs:
         key = (_num(d, "ci"), int(_num(d, "ny")), int(_num(d, "nx")))
         by_ci.setdefault(key, []).append(d)
-    parts, more_branched, wider_angles, judged = [], True, True, 0
+    parts, study_parts = [], []
+    holds = {"heads": True, "widths": True, "angles": True}
+    judged = 0
+
+    def judge(heads, widths, angles):
+        for key, ok in zip(holds, _trends(heads, widths, angles), strict=True):
+            holds[key] &= ok
+
+    def entry(m, heads, angle, width):
+        return f"{_m_label(m)} {_g(heads)} heads, {_g(angle)}°, {_g(width)} m"
+
     for (ci, ny, nx), group in sorted(by_ci.items()):
         heads = _mean_by(group, "m", "channel_heads")
         if len(heads) < 2:  # one m (perhaps several seeds): nothing to compare
             continue
         judged += 1
-        angles = [v for _, v in _mean_by(group, "m", "bifurcation_angle_mean") if np.isfinite(v)]
-        more_branched &= _rising([v for _, v in heads])
-        wider_angles &= _rising(angles)  # over the m that have a confluence
+        angles = [v for _, v in _mean_by(group, "m", "bifurcation_angle_mean")]
+        widths = [v for _, v in _mean_by(group, "m", "valley_width")]
+        judge([v for _, v in heads], widths, angles)
         parts.append(
             f"CI {_g(ci)} {ny}×{nx}: "
             + ", ".join(
-                f"{_m_label(m)} {_g(h)} heads, {_g(a)}°"
-                for (m, h), (_, a) in zip(
-                    heads, _mean_by(group, "m", "bifurcation_angle_mean"), strict=True
-                )
+                entry(m, h, a, w) for (m, h), a, w in zip(heads, angles, widths, strict=True)
+            )
+        )
+    for (ci, dx), group in _study_groups(diags).items():
+        judged += 1
+        heads = [s["channel_heads"] for _, s in group]
+        widths = [s["valley_width"] for _, s in group]
+        angles = [s["bifurcation_angle_mean"] for _, s in group]
+        judge(heads, widths, angles)
+        study_parts.append(
+            f"CI {_g(ci)} dx {_g(dx)} m: "
+            + ", ".join(
+                entry(m, s["channel_heads"], s["bifurcation_angle_mean"], s["valley_width"])
+                for m, s in group
             )
         )
     if not judged:
         return _none("no CI with two or more resolved channelled m on one grid")
+    summary = "; ".join(parts)
+    if study_parts:
+        summary += ("; " if summary else "") + "grid-convergence study: " + "; ".join(study_parts)
     return Measurement(
         float(judged),
         None,
         len(runs),
-        bool(more_branched and wider_angles),
-        bool(wider_angles),
-        "; ".join(parts),
-        f"branching (channel heads) rises with m: {more_branched}; bifurcation angle rises with "
-        f"m: {wider_angles}; channel width is not measured. Resolved runs only (ℓ_D ≥ "
-        f"{_g(RESOLVED_CELLS)} cells); one seed per (m, CI)",
+        all(holds.values()),
+        holds["angles"],
+        summary,
+        f"rise strictly with m: channel heads {holds['heads']}, valley width {holds['widths']}, "
+        f"bifurcation angle {holds['angles']}. Resolved runs (ℓ_D ≥ {_g(RESOLVED_CELLS)} "
+        "cells; one seed per (m, CI)) and the grid-convergence study's converged, not unstable "
+        "grids (there the angles are taken over the reference grid's five links at every dx)"
+        + ("" if study_parts else "; the study has no CI with two or more m in this config"),
     )

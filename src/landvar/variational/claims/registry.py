@@ -379,14 +379,17 @@ REGISTRY: tuple[Claim, ...] = (
         "higher bifurcation angles')",
         statement="At equal CI, higher m gives more branched networks with wider channels and "
         "higher bifurcation angles.",
-        paper_value="branching and bifurcation angle rise with m",
+        paper_value="branching, valley width and bifurcation angle rise with m",
         method=f"at each CI with two or more resolved (ℓ_D ≥ {RESOLVED_CELLS:g} cells) channelled "
-        "m on one grid: channel heads and mean bifurcation angle (five links up each tributary) "
-        "of the D8 network's channels (a > l/2), against m",
+        "m on one grid, and on each grid of the grid-convergence study where two or more m share "
+        "a CI (converged, not unstable): channel heads, mean bifurcation angle (five links up "
+        "each tributary; on the study's grids the reference grid's five links) and valley width "
+        "(concave-up area over channel length) of the D8 network's channels (a > l/2), "
+        "against m",
         tolerance=0.0,
-        tolerance_text="both rise strictly with m at every such CI",
+        tolerance_text="all three rise strictly with m at every such CI and grid",
         corrected_statement="At equal CI, higher m gives higher bifurcation angles (branching "
-        "as measured by channel heads not required)",
+        "as measured by channel heads, and valley width, not required)",
         corrected_tolerance=0.0,
         measure=measure_branching_m,
     ),
