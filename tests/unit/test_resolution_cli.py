@@ -68,6 +68,19 @@ def test_writes_statistics_and_analysis(grids, tmp_path):
         else:
             assert np.isnan(float(ds[f"{name}_limit"]))
     assert ds.attrs["param_ci"] == pytest.approx(10.0)
+    # each grid's channel network as the diagnostics compute it, angles over the reference
+    # grid's five links (here 5 m: 10 links at dx = 0.5)
+    from landvar.variational.channels import channel_statistics, valley_width
+    from landvar.variational.dual import d8_receivers
+
+    source = xr.open_dataset(grids[2])
+    h = source["elevation"].values
+    rec = d8_receivers(h, 0.5)
+    expected = channel_statistics(rec, h.shape, 0.5, 8.0, reach=10) | valley_width(h, rec, 0.5, 8.0)
+    for name in ("channel_heads", "strahler_max", "valley_width", "channel_length"):
+        assert ds[f"network_{name}"].values[2] == pytest.approx(expected[name], nan_ok=True)
+    angle = ds["network_bifurcation_angle_mean"].values[2]
+    assert angle == pytest.approx(expected["bifurcation_angle_mean"], nan_ok=True)
 
 
 def test_unconverged_grid_is_recorded(grids, tmp_path):
@@ -121,3 +134,25 @@ def test_figure_s5(grids, tmp_path, capsys):
     missing = ["figure", "figS5", *map(str, grids[:2]), str(res), "--out", str(tmp_path / "x")]
     assert main([*missing, "--formats", "png"]) == 1
     assert f"its grid {grids[2]} is not among the inputs" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("dx", "reference", "reach"), [(1.0, 1.0, 5), (0.25, 1.0, 20), (2.0, 1.0, 2)]
+)
+def test_network_angles_span_the_reference_grids_five_links(monkeypatch, dx, reference, reach):
+    # the bifurcation angle is taken over the same length on every grid: ANGLE_REACH links of
+    # the reference grid (at least one link)
+    from landvar.commands import resolution
+    from landvar.variational import channels
+
+    seen, original = [], channels.channel_statistics
+
+    def spy(receivers, shape, dx_, threshold, reach=channels.ANGLE_REACH):
+        seen.append((threshold, reach))
+        return original(receivers, shape, dx_, threshold, reach=reach)
+
+    monkeypatch.setattr(channels, "channel_statistics", spy)
+    h = np.zeros((5, 5))
+    h[1:-1, 1:-1] = 1.0 + np.arange(9).reshape(3, 3) * 0.1  # no pits: every node drains out
+    out = resolution._network_statistics(h, dx, 16.0, reference)
+    assert seen == [(8.0, reach)] and set(out) == set(resolution.NETWORK)
