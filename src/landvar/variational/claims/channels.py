@@ -144,6 +144,10 @@ def measure_branching_ci(diags: Diagnostics, claim: Claim) -> Measurement:
     )
 
 
+#: the network statistics of a grid-convergence record that the m comparison reads
+NETWORK_KEYS = ("channel_heads", "bifurcation_angle_mean", "valley_width")
+
+
 def _study_groups(diags: Diagnostics) -> dict[tuple[float, float], list[tuple[float, dict]]]:
     """(CI, dx) -> [(m, network statistics)] over the grid-convergence study's cases: the grids
     whose steady state converged and is not linearly unstable (a grid without a spectrum is
@@ -165,10 +169,6 @@ def _study_groups(diags: Diagnostics) -> dict[tuple[float, float], list[tuple[fl
         for key, group in sorted(found.items())
         if len({m for m, _ in group}) >= 2
     }
-
-
-#: the network statistics of a grid-convergence record that the m comparison reads
-NETWORK_KEYS = ("channel_heads", "bifurcation_angle_mean", "valley_width")
 
 
 def _trends(heads, widths, angles) -> tuple[bool, bool, bool]:
@@ -215,7 +215,8 @@ def measure_branching_m(diags: Diagnostics, claim: Claim) -> Measurement:
                 entry(m, h, a, w) for (m, h), a, w in zip(heads, angles, widths, strict=True)
             )
         )
-    for (ci, dx), group in _study_groups(diags).items():
+    study = _study_groups(diags)
+    for (ci, dx), group in study.items():
         judged += 1
         heads = [s["channel_heads"] for _, s in group]
         widths = [s["valley_width"] for _, s in group]
@@ -236,7 +237,7 @@ def measure_branching_m(diags: Diagnostics, claim: Claim) -> Measurement:
     return Measurement(
         float(judged),
         None,
-        len(runs),
+        len(runs) + sum(len(group) for group in study.values()),
         all(holds.values()),
         holds["angles"],
         summary,
