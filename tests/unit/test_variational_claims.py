@@ -645,7 +645,9 @@ def channel_run(m, ci, heads, order, angle, cells=5.0, confluences=None, width=N
     )  # fmt: skip
 
 
-def study(m, ci, heads, angles, widths, converged=(1, 1, 1), sigma=(-1.0, -1.0, np.nan)):
+def study(
+    m, ci, heads, angles, widths, converged=(1, 1, 1), sigma=(-1.0, -1.0, np.nan), orders=(3, 3, 4)
+):
     """A grid-convergence record (dx 1, 0.5, 0.25 m) with its network statistics per grid
     (its judged statistics not in the asymptotic range: its own row is inconclusive)."""
     judged = {}
@@ -661,6 +663,7 @@ def study(m, ci, heads, angles, widths, converged=(1, 1, 1), sigma=(-1.0, -1.0, 
         "network_channel_heads": np.array(heads, dtype=float),
         "network_bifurcation_angle_mean": np.array(angles, dtype=float),
         "network_valley_width": np.array(widths, dtype=float),
+        "network_strahler_max": np.array(orders, dtype=float),
     }  # fmt: skip
 
 
@@ -752,3 +755,19 @@ def test_branching_averages_seeds_and_skips_undefined_angles():
     # several seeds of one m at a CI are not a comparison across m
     same_m = [channel_run(0.5, 10.0, 10, 1, np.nan) for _ in range(3)]
     assert verdict_of("branching-with-m", same_m).verdict == NOT_MEASURED
+
+
+def test_branching_with_ci_reads_the_grid_convergence_study():
+    # m = 1.5 at CI 1e3 and 1e4 on three grids (this repository's full study): heads rise at
+    # every dx, orders do not fall -> reproduced from the study alone
+    low = study(1.5, 1e3, [25, 28, 45], [93.7, 101.2, 91.9], [2.2, 1.7, 1.5])
+    high = study(1.5, 1e4, [42, 99, 162], [92.5, 105.5, 92.1], [2.4, 1.3, 0.9])
+    row = verdict_of("branching-with-ci", [low, high])
+    assert row.verdict == REPRODUCED and row.measurement.value == 3.0
+    assert "study m = 1.5 dx 0.25 m: CI 1e+03: 45 heads, order 4" in row.measurement.summary
+    # fewer heads at the higher CI on one grid: contradicted, unless that grid is unstable
+    fewer = dict(high, network_channel_heads=np.array([42.0, 20.0, 162.0]))
+    assert verdict_of("branching-with-ci", [low, fewer]).verdict == CONTRADICTED
+    unstable = dict(fewer, sigma_max=np.array([-1.0, 0.5, np.nan]))
+    assert verdict_of("branching-with-ci", [low, unstable]).measurement.value == 2.0
+    assert verdict_of("branching-with-ci", [low, unstable]).verdict == REPRODUCED

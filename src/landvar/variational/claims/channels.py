@@ -118,7 +118,7 @@ def measure_branching_ci(diags: Diagnostics, claim: Claim) -> Measurement:
     channel-head count (mean over seeds) rises strictly and the largest Strahler order does
     not fall."""
     series = _series(diags)
-    if not series:
+    if not series and not _study_groups(diags, by="ci"):
         return _none("no steady states with K > 0, D > 0 and channel statistics")
     parts, judged, holds = [], 0, True
     for (m, ny, nx), group in series.items():
@@ -131,28 +131,42 @@ def measure_branching_ci(diags: Diagnostics, claim: Claim) -> Measurement:
         parts.append(
             f"{_m_label(m)} {ny}×{nx}: " + ", ".join(_run_text(d) for d in group if _channelled(d))
         )
+    study = _study_groups(diags, by="ci")
+    for (m, dx), group in study.items():
+        judged += 1
+        heads = [stats["channel_heads"] for _, stats in group]
+        orders = [stats["strahler_max"] for _, stats in group]
+        holds &= _rising(heads) and _rising(orders, strict=False)
+        parts.append(
+            f"grid-convergence study {_m_label(m)} dx {_g(dx)} m: "
+            + ", ".join(
+                f"CI {_g(ci)}: {_g(stats['channel_heads'])} heads, order "
+                f"{_g(stats['strahler_max'])}"
+                for ci, stats in group
+            )
+        )
     return Measurement(
         float(judged),
         None,
-        sum(len(g) for g in series.values()),
+        sum(len(g) for g in series.values()) + sum(len(g) for g in study.values()),
         bool(holds),
         None,
         "; ".join(parts),
         f"judged on the series with two or more resolved channelled CIs ({judged}; resolved: "
-        f"ℓ_D ≥ {_g(RESOLVED_CELLS)} cells); seeds of one CI are averaged",
+        f"ℓ_D ≥ {_g(RESOLVED_CELLS)} cells) and on the grid-convergence study's converged, not "
+        "unstable grids where two or more CIs share m and dx; seeds of one CI are averaged",
         conclusive=judged > 0,
     )
 
 
-#: the network statistics of a grid-convergence record that the m comparison reads
-NETWORK_KEYS = ("channel_heads", "bifurcation_angle_mean", "valley_width")
+#: the network statistics of a grid-convergence record that the branching claims read
+NETWORK_KEYS = ("channel_heads", "strahler_max", "bifurcation_angle_mean", "valley_width")
 
 
-def _study_groups(diags: Diagnostics) -> dict[tuple[float, float], list[tuple[float, dict]]]:
-    """(CI, dx) -> [(m, network statistics)] over the grid-convergence study's cases: the grids
-    whose steady state converged and is not linearly unstable (a grid without a spectrum is
-    kept), for the CIs that two or more cases share."""
-    found: dict[tuple[float, float], list[tuple[float, dict]]] = {}
+def _study_grids(diags: Diagnostics) -> list[tuple[float, float, float, dict[str, float]]]:
+    """(m, CI, dx, network statistics) of every grid of the grid-convergence study whose steady
+    state converged and is not linearly unstable (a grid without a spectrum is kept)."""
+    found = []
     for d in (d for d in diags if d.get("kind") == "resolution"):
         m, ci = _num(d, "m"), _num(d, "ci")
         dx, converged = _arr(d, "dx"), _arr(d, "converged")
@@ -160,14 +174,24 @@ def _study_groups(diags: Diagnostics) -> dict[tuple[float, float], list[tuple[fl
         if not (np.isfinite(m) and np.isfinite(ci)) or f"network_{NETWORK_KEYS[0]}" not in d:
             continue
         for i, step in enumerate(dx):
-            if converged[i] != 1 or sigma[i] > 0.0:
-                continue
-            stats = {key: float(_arr(d, f"network_{key}")[i]) for key in NETWORK_KEYS}
-            found.setdefault((ci, float(step)), []).append((m, stats))
+            if converged[i] == 1 and not sigma[i] > 0.0:
+                stats = {key: float(_arr(d, f"network_{key}")[i]) for key in NETWORK_KEYS}
+                found.append((m, ci, float(step), stats))
+    return found
+
+
+def _study_groups(diags: Diagnostics, by: str) -> dict[tuple[float, float], list]:
+    """The study's grids grouped by (CI, dx) with m varying (``by="m"``) or by (m, dx) with CI
+    varying (``by="ci"``): {key: [(the varying value, statistics)]} ascending, for the groups
+    with two or more values."""
+    groups: dict[tuple[float, float], list[tuple[float, dict[str, float]]]] = {}
+    for m, ci, dx, stats in _study_grids(diags):
+        key, value = ((ci, dx), m) if by == "m" else ((m, dx), ci)
+        groups.setdefault(key, []).append((value, stats))
     return {
         key: sorted(group, key=lambda item: item[0])
-        for key, group in sorted(found.items())
-        if len({m for m, _ in group}) >= 2
+        for key, group in sorted(groups.items())
+        if len({value for value, _ in group}) >= 2
     }
 
 
@@ -215,7 +239,7 @@ def measure_branching_m(diags: Diagnostics, claim: Claim) -> Measurement:
                 entry(m, h, a, w) for (m, h), a, w in zip(heads, angles, widths, strict=True)
             )
         )
-    study = _study_groups(diags)
+    study = _study_groups(diags, by="m")
     for (ci, dx), group in study.items():
         judged += 1
         heads = [s["channel_heads"] for _, s in group]

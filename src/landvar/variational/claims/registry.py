@@ -364,8 +364,9 @@ REGISTRY: tuple[Claim, ...] = (
         statement="Beyond CI_cr branching grows with CI.",
         paper_value="more branching as CI grows",
         method=f"per (m, grid) series of resolved (ℓ_D ≥ {RESOLVED_CELLS:g} cells) channelled "
-        "steady states, ascending CI: channel heads and largest Strahler order of the D8 "
-        "network's channels (a > l/2)",
+        "steady states, and per (m, dx) series of the grid-convergence study (converged, not "
+        "unstable), ascending CI: channel heads and largest Strahler order of the D8 network's "
+        "channels (a > l/2)",
         tolerance=0.0,
         tolerance_text="heads rise strictly and the largest order never falls from one CI to "
         "the next",
