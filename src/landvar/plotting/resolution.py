@@ -138,7 +138,17 @@ def _build(cases: Sequence[Mapping[str, object]], statistics: Sequence[str]) -> 
             ax.yaxis.set_minor_locator(ticker.NullLocator())
             low, high = ax.get_ylim()
             if high / low < 3:  # a narrow range: a few plain ticks within it
-                ax.yaxis.set_major_locator(ticker.MaxNLocator(4))
+                locator = ticker.MaxNLocator(4)
+                ax.yaxis.set_major_locator(locator)
+                # as many decimals as the ticks need to be written exactly (3 significant
+                # digits repeat labels on a range like 21.2-21.4)
+                ticks = locator.tick_values(low, high)
+                digits = next(
+                    (d for d in range(7) if np.allclose(ticks, np.round(ticks, d), rtol=1e-9)), 6
+                )
+                ax.yaxis.set_major_formatter(
+                    ticker.FuncFormatter(lambda v, _, d=digits: f"{v:.{d}f}")
+                )
         ax.set_xlim(max(every_dx) * 1.25, min(every_dx) / 1.25)  # refinement to the right
         ax.set_xlabel("dx [m]")
         if len(notes) == 1:  # one case: its order under the title
