@@ -2,9 +2,9 @@
 #   snakemake --profile profiles/slurm --configfile config/config.yaml config/convergence.yaml
 # Four cases on the 100 m square (l = 100 m) at dx = 1, 0.5, 0.25, 0.125 m (101² ... 801²
 # nodes); the Richardson analysis uses the three finest, and the 1 m grid's error is judged.
-# Not run in this repository yet: the 401² run of m = 0.5, CI = 1e3 did not converge within
-# 25 min with the current solver (docs/solver.md, "Fine grids"); a run that stops unconverged is
-# written with converged = 0, measured, and its case's claims row is inconclusive.
+# Run once case by case with shorter wall limits (config/README.md, its cost): m = 1 converged on
+# every grid; m = 0.5 did not settle at 201² or 401², nor m = 1.5 at 801² (docs/solver.md). A run
+# that stops unconverged is written with converged = 0, measured, and its row is inconclusive.
 resolution:
   dx: [1.0, 0.5, 0.25, 0.125]
   cases:
