@@ -657,6 +657,7 @@ def study(
         judged[f"{name}_reason"] = "the differences change sign"
     return judged | {
         "reference_dx": np.array(1.0), "relaxation_time": np.array(2000.0),
+        "length": np.array(100.0),
         "kind": "resolution", "case": f"square_m{m:g}_ci{ci:g}", "m": np.float64(m),
         "ci": np.float64(ci), "dx": np.array([1.0, 0.5, 0.25]),
         "converged": np.array(converged), "sigma_max": np.array(sigma, dtype=float),
@@ -740,6 +741,13 @@ def test_branching_with_m_reads_the_grid_convergence_study():
         assert row.verdict == CORRECTED and row.measurement.value == 2.0
     # one case per CI: nothing to compare
     assert verdict_of("branching-with-m", [m1]).verdict == NOT_MEASURED
+    # a grid that does not resolve the valleys is left out as for the default runs: m = 0.5 at
+    # CI 1e3 has ℓ_D = 1 m, one cell at dx = 1 m (reversed angles there would contradict)
+    m05 = study(0.5, 1e3, [50, 60, 70], [99.0, 60.0, 60.0], [5.6, 4.0, 3.0])
+    row = verdict_of("branching-with-m", [m05, m1, m15])
+    assert row.verdict == CORRECTED and row.measurement.value == 3.0
+    assert "dx 1 m: m = 1 48 heads" in row.measurement.summary
+    assert "m = 0.5 50 heads" not in row.measurement.summary
 
 
 def test_branching_averages_seeds_and_skips_undefined_angles():

@@ -153,8 +153,9 @@ def measure_branching_ci(diags: Diagnostics, claim: Claim) -> Measurement:
         None,
         "; ".join(parts),
         f"judged on the series with two or more resolved channelled CIs ({judged}; resolved: "
-        f"ℓ_D ≥ {_g(RESOLVED_CELLS)} cells) and on the grid-convergence study's converged, not "
-        "unstable grids where two or more CIs share m and dx; seeds of one CI are averaged",
+        f"ℓ_D ≥ {_g(RESOLVED_CELLS)} cells) and on the grid-convergence study's resolved, "
+        "converged, not unstable grids where two or more CIs share m and dx; seeds of one CI "
+        "are averaged",
         conclusive=judged > 0,
     )
 
@@ -164,17 +165,21 @@ NETWORK_KEYS = ("channel_heads", "strahler_max", "bifurcation_angle_mean", "vall
 
 
 def _study_grids(diags: Diagnostics) -> list[tuple[float, float, float, dict[str, float]]]:
-    """(m, CI, dx, network statistics) of every grid of the grid-convergence study whose steady
-    state converged and is not linearly unstable (a grid without a spectrum is kept)."""
+    """(m, CI, dx, network statistics) of every grid of the grid-convergence study that resolves
+    its valleys (ℓ_D = l CI^(−1/(m+1)) ≥ ``RESOLVED_CELLS`` cells, as for the default runs) and
+    whose steady state converged and is not linearly unstable (a grid without a spectrum is
+    kept)."""
     found = []
     for d in (d for d in diags if d.get("kind") == "resolution"):
-        m, ci = _num(d, "m"), _num(d, "ci")
+        m, ci, length = _num(d, "m"), _num(d, "ci"), _num(d, "length")
         dx, converged = _arr(d, "dx"), _arr(d, "converged")
         sigma = _arr(d, "sigma_max") if "sigma_max" in d else np.full(dx.size, np.nan)
         if not (np.isfinite(m) and np.isfinite(ci)) or f"network_{NETWORK_KEYS[0]}" not in d:
             continue
+        diffusive = length * ci ** (-1.0 / (m + 1.0))
         for i, step in enumerate(dx):
-            if converged[i] == 1 and not sigma[i] > 0.0:
+            resolved = diffusive / step >= RESOLVED_CELLS
+            if resolved and converged[i] == 1 and not sigma[i] > 0.0:
                 stats = {key: float(_arr(d, f"network_{key}")[i]) for key in NETWORK_KEYS}
                 found.append((m, ci, float(step), stats))
     return found
@@ -267,7 +272,8 @@ def measure_branching_m(diags: Diagnostics, claim: Claim) -> Measurement:
         summary,
         f"rise strictly with m: channel heads {holds['heads']}, valley width {holds['widths']}, "
         f"bifurcation angle {holds['angles']}. Resolved runs (ℓ_D ≥ {_g(RESOLVED_CELLS)} "
-        "cells; one seed per (m, CI)) and the grid-convergence study's converged, not unstable "
-        "grids (there the angles are taken over the reference grid's five links at every dx)"
+        "cells; one seed per (m, CI)) and the grid-convergence study's resolved, converged, not "
+        "unstable grids (there the angles are taken over the reference grid's five links at "
+        "every dx)"
         + ("" if study_parts else "; the study has no CI with two or more m in this config"),
     )

@@ -364,8 +364,8 @@ REGISTRY: tuple[Claim, ...] = (
         statement="Beyond CI_cr branching grows with CI.",
         paper_value="more branching as CI grows",
         method=f"per (m, grid) series of resolved (ℓ_D ≥ {RESOLVED_CELLS:g} cells) channelled "
-        "steady states, and per (m, dx) series of the grid-convergence study (converged, not "
-        "unstable), ascending CI: channel heads and largest Strahler order of the D8 network's "
+        "steady states, and per (m, dx) series of the grid-convergence study (resolved, converged, "
+        "not unstable), ascending CI: channel heads and largest Strahler order of the D8 network's "
         "channels (a > l/2)",
         tolerance=0.0,
         tolerance_text="heads rise strictly and the largest order never falls from one CI to "
@@ -383,10 +383,10 @@ REGISTRY: tuple[Claim, ...] = (
         paper_value="branching, valley width and bifurcation angle rise with m",
         method=f"at each CI with two or more resolved (ℓ_D ≥ {RESOLVED_CELLS:g} cells) channelled "
         "m on one grid, and on each grid of the grid-convergence study where two or more m share "
-        "a CI (converged, not unstable): channel heads, mean bifurcation angle (five links up "
-        "each tributary; on the study's grids the reference grid's five links) and valley width "
-        "(concave-up area over channel length) of the D8 network's channels (a > l/2), "
-        "against m",
+        "a CI (resolved, converged, not unstable): channel heads, mean bifurcation angle (five "
+        "links up each tributary; on the study's grids the reference grid's five links) and "
+        "valley width (concave-up area over channel length) of the D8 network's channels "
+        "(a > l/2), against m",
         tolerance=0.0,
         tolerance_text="all three rise strictly with m at every such CI and grid",
         corrected_statement="At equal CI, higher m gives higher bifurcation angles (branching "
