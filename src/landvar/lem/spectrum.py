@@ -96,9 +96,9 @@ def _dense(state, p, ops) -> tuple[NDArray, NDArray]:
 def _factorize(big: sp.csc_matrix):
     """Sparse LU of the augmented shift-invert matrix, checked on a probe solve.
 
-    Minimum degree on A^T + A with diagonal pivots fills about half as much as COLAMD with
-    partial pivoting on these matrices (measured on 101² and 701 × 101 steady states), so each
-    of ARPACK's solves costs about half as much. Diagonal pivoting is not proven stable here
+    Minimum degree on A^T + A with diagonal pivots keeps the factor sparser than COLAMD with
+    partial pivoting on these matrices, and each of ARPACK's solves costs in proportion to the
+    factor's fill. Diagonal pivoting is not proven stable here
     (the coupling blocks are not diagonally dominant), hence the probe: if the relative
     residual of one solve is not finite or exceeds :data:`PROBE_RTOL`, the matrix is
     refactorised with COLAMD and partial pivoting.

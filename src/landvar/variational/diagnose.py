@@ -59,9 +59,6 @@ def _ci(K: float, D: float, length: float, m: float) -> float:
 #: cell gradient away from 0; ±0.5 changes the most sensitive cell's gradient by half).
 SV_LINE_STEPS = np.linspace(-0.5, 0.5, 21)
 
-#: channel nodes have a D8 specific area above this fraction of l (channels.CHANNEL_FRACTION)
-CHANNEL_THRESHOLD = CHANNEL_FRACTION
-
 #: what the greedy walk to the nearest local optimum reports (dual.greedy_distance)
 GREEDY_PARTS = ("moves", "changed_fraction", "rel_energy_change", "remaining")
 
@@ -398,8 +395,9 @@ def diagnose_steady_state(
         out.update(_dual_block(receivers, h.shape, m, seed, n_dual))
         out.update(_dual_controls(receivers, h.shape, m, seed, n_dual))
         # channels: a above what an unchannelled stripe of width l reaches (l/2)
-        out.update(channel_statistics(receivers, h.shape, dx, CHANNEL_THRESHOLD * length))
-        out.update(valley_width(h, receivers, dx, CHANNEL_THRESHOLD * length))
+        threshold = CHANNEL_FRACTION * length
+        out.update(channel_statistics(receivers, h.shape, dx, threshold))
+        out.update(valley_width(h, receivers, dx, threshold))
     return out
 
 
