@@ -228,9 +228,10 @@ def test_a_wandering_run_finishes_in_physical_time():
     # whose residuals are within tol U differ by up to ~2 tol U / |sigma_min|; the slowest
     # decay time 1/|sigma_min| is the relaxation time t_r only up to an O(1) factor (a rough
     # rate estimate), hence the bound 10 tol U t_r (1.5e-4 m here; measured 2.6e-5 m).
+    # (Here without the Newton finish of the phase, tested below.)
     p = LEMParams.from_ci(100.0, nx=31, ny=31, dx=1.0, m=0.5, D=D, U=U, seed=1)
     plain = solve_steady_state(p)
-    wander = dict(wander_steps=1, retries=0, stall_residual=1e-9)
+    wander = dict(wander_steps=1, retries=0, stall_residual=1e-9, transient_probe_residual=0)
     r = solve_steady_state(p, policy=SolverPolicy(**wander))
     assert plain.converged and plain.transient_steps == 0
     assert r.converged, r.stop_reason
@@ -243,6 +244,30 @@ def test_a_wandering_run_finishes_in_physical_time():
     # with the phase switched off the same run restarts dt instead
     off = solve_steady_state(p, policy=SolverPolicy(**wander, transient_dt=0))
     assert off.transient_steps == 0 and off.restarts >= 2
+
+
+def test_the_physical_time_phase_is_finished_by_newton_steps():
+    # The run of the test above, with the phase's Newton finish: once max|R|/U is below
+    # transient_probe_residual, area-coupled steps at the Newton regime's dt converge
+    # quadratically where physical time converges at the rate of the slowest mode. It must
+    # end on the same steady state (same bound as above), after fewer physical-time steps,
+    # every one of them at transient_dt, and with the probe's steps (at the Newton dt) last.
+    p = LEMParams.from_ci(100.0, nx=31, ny=31, dx=1.0, m=0.5, D=D, U=U, seed=1)
+    wander = dict(wander_steps=1, retries=0, stall_residual=1e-9)
+    slow = solve_steady_state(p, policy=SolverPolicy(**wander, transient_probe_residual=0))
+    r = solve_steady_state(p, policy=SolverPolicy(**wander))
+    assert slow.converged and r.converged, (slow.stop_reason, r.stop_reason)
+    assert r.probes > slow.probes and r.coupled_steps > slow.coupled_steps
+    assert 0 < r.transient_steps < slow.transient_steps
+    t_r = p.relaxation_time()
+    newton_dt = min(SolverPolicy().newton_at * t_r, p.dt_max)
+    assert r.dt_history[-1] == newton_dt
+    physical = r.dt_history[r.steps - r.transient_steps - (r.coupled_steps - slow.coupled_steps) :]
+    held = physical[physical < newton_dt] / t_r
+    assert held.size == r.transient_steps
+    np.testing.assert_allclose(held, SolverPolicy().transient_dt, rtol=1e-12)
+    assert np.abs(steady_state_residual(r.elevation, p)).max() <= p.tol * U
+    assert abs(r.mean_elevation - slow.mean_elevation) <= 10 * p.tol * U * t_r
 
 
 def test_a_probe_that_does_not_pay_off_is_discarded():

@@ -46,7 +46,9 @@ class SolverPolicy:
         continues from its current surface in physical time:
         dt held at ``transient_dt`` relaxation times (backward Euler, areas lagged one step),
         without stall or wander handling, until the residual test passes or a limit stops
-        the run. 0 restarts dt like a stall instead.
+        the run. 0 restarts dt like a stall instead. Below ``transient_probe_residual`` a
+        probe from the current state (at the Newton regime's dt) is tried every
+        ``probe_stall_steps`` steps, or at the next step after one that paid off; 0 never.
     """
 
     dt0_fraction: float = 1e-2
@@ -73,6 +75,7 @@ class SolverPolicy:
     kick_radius: int = 3
     kick_growth: float = 2.0
     transient_dt: float = 0.05
+    transient_probe_residual: float = 1e-4
 
     def __post_init__(self) -> None:
         for f in fields(self):

@@ -31,7 +31,9 @@ facets and areas recomputed from it; ``_kernels.residual``). Nothing else counts
    the run goes on from its current surface with
    dt held at ``transient_dt`` relaxation times: backward Euler with the areas lagged one
    step, which follows the landscape's own evolution towards a steady state it would reach
-   (the large-dt iteration can settle on unstable ones, or on none).
+   (the large-dt iteration can settle on unstable ones, or on none). Once that evolution is
+   within ``transient_probe_residual`` of a steady state, probes (area-coupled Newton steps
+   at the Newton regime's dt) finish it: physical time converges only linearly.
 
 ``K = 0``: the Poisson problem is linear and its Jacobian exact: the same iteration with
 ``dt = dt_max`` from the first step (one Newton step). ``D = 0``: ``K a^m S = U`` is solved node
@@ -298,6 +300,7 @@ class _Attempt:
         h0: NDArray[np.float64],
         forcing: float,
         transient: bool = False,
+        newton_finish: bool = True,
     ):
         p, pol = run.params, run.policy
         self.run, self.p, self.pol, self.ops = run, p, pol, ops
@@ -325,6 +328,8 @@ class _Attempt:
         self.window = self.state  # best state since the probe watch last progressed
         self.restart_best, self.futile = math.inf, 0  # restarts that came back no better
         self.wander_restarted = False  # a dt restart out of wandering was tried
+        # physical time: area-coupled probes once close to a steady state (None: never)
+        self.finish_tried: float | None = -math.inf if transient and newton_finish else None
         self.reason = ""
 
     @property
@@ -351,6 +356,11 @@ class _Attempt:
             self._accept(new)
             if self.converged:
                 return self._end(_CONVERGED, f"max|R|/U <= tol={self.p.tol:g}")
+            if self.transient:
+                self._finish_by_newton()
+                if self.converged:
+                    return self._end(_CONVERGED, f"max|R|/U <= tol={self.p.tol:g}")
+                continue
             newton = self.dt >= self.newton_dt
             self._probe_if_stalled(newton)
             if self.converged:
@@ -419,6 +429,29 @@ class _Attempt:
         if probed is not None:
             self.state = probed
             self.probe_watch.best = min(self.probe_watch.best, probed.max_residual)
+
+    def _finish_by_newton(self) -> None:
+        """In physical time, below ``transient_probe_residual``: area-coupled Newton steps from
+        the current state (a probe at the Newton regime's dt), at most once every
+        ``probe_stall_steps`` steps unless the last one paid off.
+
+        Physical time converges on a stable steady state linearly, at the rate of its slowest
+        mode; from close to that state Newton converges quadratically to the same one, and a
+        probe that does not pay off leaves the run as it was.
+        """
+        p, pol, run = self.p, self.pol, self.run
+        if (
+            self.finish_tried is None
+            or self.state.max_residual > pol.transient_probe_residual * p.U
+        ):
+            return
+        if run.steps - self.finish_tried < pol.probe_stall_steps:
+            return
+        self.finish_tried = run.steps
+        probed = _probe(self.state, p, self.ops, self.linear, self.newton_dt, run)
+        if probed is not None:
+            self.state = probed
+            self.finish_tried = -math.inf  # it paid: the next step may probe again
 
     def _stalled(self, newton: bool) -> str | None:
         """Restart dt (and kick) after a stall; report wandering if the run may retry."""
@@ -693,7 +726,10 @@ def evolve(
     run = _Run(params, progress, policy, observe)
     ops = Operators.build(params.grid)
     h0 = _initial(params, initial, initial_grid)
-    attempt = _Attempt(run, ops, h0, policy.forcing_factor_wander, transient=True)
+    # every step is a physical one: no Newton finish
+    attempt = _Attempt(
+        run, ops, h0, policy.forcing_factor_wander, transient=True, newton_finish=False
+    )
     if attempt.converged:
         return run.result(
             attempt.state, True, "initial state already satisfies the tolerance", "ptc"
