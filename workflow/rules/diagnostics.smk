@@ -19,7 +19,8 @@ rule diagnose_lem:
         code=command_hash("diagnose"),
         options=diagnose_lem_options,
     shell:
-        "{params.landvar} diagnose --lem {input} --out {output} {params.options} > {log} 2>&1"
+        PIN_THREADS
+        + "{params.landvar} diagnose --lem {input} --out {output} {params.options} > {log} 2>&1"
 
 
 rule diagnose_ocn:
@@ -39,7 +40,8 @@ rule diagnose_ocn:
         landvar=LANDVAR,
         code=command_hash("diagnose"),
     shell:
-        "{params.landvar} diagnose --ocn {input} --out {output} > {log} 2>&1"
+        PIN_THREADS
+        + "{params.landvar} diagnose --ocn {input} --out {output} > {log} 2>&1"
 
 
 rule claims_table:
@@ -73,6 +75,7 @@ rule claims_table:
             else ""
         ),
     shell:
-        "{params.landvar} claims {input.diagnostics} {params.stability} {params.resolution}"
+        PIN_THREADS
+        + "{params.landvar} claims {input.diagnostics} {params.stability} {params.resolution}"
         " --out {output.table}"
         " --markdown {output.markdown} > {log} 2>&1"

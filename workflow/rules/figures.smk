@@ -36,5 +36,6 @@ for _key, _stem in FIGURE_STEMS.items():
             stem=_stem,
             args=figure_args(_key),
         shell:
-            "{params.landvar} figure {params.key} {input} --out figures/{params.stem}"
+            PIN_THREADS
+            + "{params.landvar} figure {params.key} {input} --out figures/{params.stem}"
             " {params.args} > {log} 2>&1"

@@ -18,7 +18,6 @@ rule ocn_optimise:
         landvar=LANDVAR,
         code=command_hash("ocn"),
     shell:
-        "NUMBA_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads} OMP_NUM_THREADS={threads}"
-        " {params.landvar} ocn --params {input.params} --out {output}"
+        PIN_THREADS + "{params.landvar} ocn --params {input.params} --out {output}"
         " --max-mem-mb {resources.mem_mb}"
         " > {log} 2>&1"

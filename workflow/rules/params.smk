@@ -18,7 +18,8 @@ rule lem_params:
         args=lem_params_args,
         code=command_hash("lem-params"),
     shell:
-        "{params.landvar} lem-params {params.args} --out {output} > {log} 2>&1"
+        PIN_THREADS
+        + "{params.landvar} lem-params {params.args} --out {output} > {log} 2>&1"
 
 
 rule ocn_params:
@@ -37,4 +38,5 @@ rule ocn_params:
         args=ocn_params_args,
         code=command_hash("ocn-params"),
     shell:
-        "{params.landvar} ocn-params {params.args} --out {output} > {log} 2>&1"
+        PIN_THREADS
+        + "{params.landvar} ocn-params {params.args} --out {output} > {log} 2>&1"

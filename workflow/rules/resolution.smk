@@ -21,5 +21,5 @@ rule resolution_analysis:
         code=command_hash("resolution"),
         args=resolution_args,
     shell:
-        "NUMBA_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads} OMP_NUM_THREADS={threads}"
-        " {params.landvar} resolution --lem {input} --out {output} {params.args} > {log} 2>&1"
+        PIN_THREADS
+        + "{params.landvar} resolution --lem {input} --out {output} {params.args} > {log} 2>&1"

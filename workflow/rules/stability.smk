@@ -18,8 +18,8 @@ rule stability_lsa:
         code=command_hash("stability-lsa"),
         args=stability_lsa_args,
     shell:
-        "OPENBLAS_NUM_THREADS={threads} OMP_NUM_THREADS={threads}"
-        " {params.landvar} stability-lsa {params.args} --out {output} > {log} 2>&1"
+        PIN_THREADS
+        + "{params.landvar} stability-lsa {params.args} --out {output} > {log} 2>&1"
 
 
 rule stability_discrete:
@@ -40,9 +40,8 @@ rule stability_discrete:
         code=command_hash("stability-discrete"),
         args=stability_discrete_args,
     shell:
-        "OPENBLAS_NUM_THREADS={threads} OMP_NUM_THREADS={threads}"
-        " NUMBA_NUM_THREADS={threads}"
-        " {params.landvar} stability-discrete {params.args} --out {output} > {log} 2>&1"
+        PIN_THREADS
+        + "{params.landvar} stability-discrete {params.args} --out {output} > {log} 2>&1"
 
 
 rule stability_critical:
@@ -63,5 +62,5 @@ rule stability_critical:
         landvar=LANDVAR,
         code=command_hash("stability-critical"),
     shell:
-        "{params.landvar} stability-critical --lsa {input.lsa}"
+        PIN_THREADS + "{params.landvar} stability-critical --lsa {input.lsa}"
         " --discrete {input.discrete} --out {output} > {log} 2>&1"
