@@ -25,6 +25,29 @@ def test_help_lists_commands_and_compiles_nothing() -> None:
     assert "route" in out.stdout
 
 
+def test_parameter_files_are_written_without_numerics(tmp_path: Path) -> None:
+    # `landvar lem-params` runs once per case of the pipeline: it must not load the solver
+    # (numba, scipy), which the lazy landvar.lem face defers to the first use of a solver name
+    out = tmp_path / "p.nc"
+    code = (
+        "import sys; from landvar.cli import main\n"
+        f"main(['lem-params', '--nx', '11', '--ny', '11', '--dx', '1', '--m', '0.5',"
+        f" '--ci', '100', '--D', '0.005', '--U', '0.01', '--out', {str(out)!r}])\n"
+        "assert 'numba' not in sys.modules and 'scipy' not in sys.modules, 'solver imported'\n"
+    )
+    subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.exists()
+
+
+def test_the_lem_package_face_resolves_every_public_name() -> None:
+    import landvar.lem as lem
+
+    for name in lem.__all__:
+        value = getattr(lem, name)
+        assert value.__module__ == f"landvar.lem.{lem._NAMES[name]}", name
+    assert set(lem.__all__) <= set(dir(lem))
+
+
 def test_route_command(tmp_path: Path) -> None:
     grid = RasterGrid(7, 9, 2.0)
     z = np.random.default_rng(3).random(grid.shape)

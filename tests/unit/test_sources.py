@@ -119,15 +119,22 @@ def test_all_hashes_at_once_equal_each_closure_hashed_from_its_files(package: Pa
         sources.command_hashes(package, commands=["go", "nope"])
 
 
-def test_the_cli_is_the_only_dynamic_import_of_landvar() -> None:
+def test_the_cli_and_the_lazy_lem_face_are_the_only_dynamic_imports_of_landvar() -> None:
     """The closure cannot follow ``importlib.import_module``; the CLI's one (the command
-    module) is an entry point of every closure. A second one would need the same."""
+    module) is an entry point of every closure, and every module ``landvar.lem`` imports
+    lazily is also imported statically there (under TYPE_CHECKING), so any closure that
+    reaches the package reaches them. A third one would need the same."""
+    import landvar.lem as lem
+
     found = {
         name: lines
         for name, path in sources.package_modules().items()
         if (lines := sources.dynamic_imports(path))
     }
-    assert set(found) == {"landvar.cli"}, found
+    assert set(found) == {"landvar.cli", "landvar.lem"}, found
+    lazy = {f"landvar.lem.{module}" for module in lem._NAMES.values()}
+    assert lazy <= sources.import_closure(["landvar.lem"])
+    assert lazy <= sources.command_closure("lem-params")
 
 
 def test_every_command_of_the_cli_has_a_closure() -> None:

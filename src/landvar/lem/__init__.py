@@ -12,31 +12,55 @@ when the residual of the steady-state equation satisfies ``max|R| <= tol * U``.
 (True, 1)
 """
 
-from landvar.lem.params import LEMParams
-from landvar.lem.policy import SolverPolicy
-from landvar.lem.recurrence import Recurrence, TrajectorySketch
-from landvar.lem.result import LEMResult, params_from_dataset
-from landvar.lem.solver import (
-    evolve,
-    initial_surface,
-    routed_residual,
-    solve_steady_state,
-    steady_state_residual,
-)
-from landvar.lem.spectrum import Spectrum, steady_state_spectrum
+import importlib
+from typing import TYPE_CHECKING
 
-__all__ = [
-    "LEMParams",
-    "LEMResult",
-    "Recurrence",
-    "SolverPolicy",
-    "Spectrum",
-    "TrajectorySketch",
-    "evolve",
-    "initial_surface",
-    "params_from_dataset",
-    "routed_residual",
-    "solve_steady_state",
-    "steady_state_residual",
-    "steady_state_spectrum",
-]
+# The public names are imported from their modules on first use (PEP 562): `landvar
+# lem-params` needs LEMParams only, and importing the solver with it (numba, scipy) took 1.5 s
+# of every parameter job of the pipeline. The static imports below never run; they name the
+# modules for type checkers and for the import closure that hashes a command's code
+# (landvar.sources), which cannot follow importlib.
+if TYPE_CHECKING:
+    from landvar.lem.params import LEMParams
+    from landvar.lem.policy import SolverPolicy
+    from landvar.lem.recurrence import Recurrence, TrajectorySketch
+    from landvar.lem.result import LEMResult, params_from_dataset
+    from landvar.lem.solver import (
+        evolve,
+        initial_surface,
+        routed_residual,
+        solve_steady_state,
+        steady_state_residual,
+    )
+    from landvar.lem.spectrum import Spectrum, steady_state_spectrum
+
+#: public name -> the module of this package that defines it
+_NAMES = {
+    "LEMParams": "params",
+    "LEMResult": "result",
+    "Recurrence": "recurrence",
+    "SolverPolicy": "policy",
+    "Spectrum": "spectrum",
+    "TrajectorySketch": "recurrence",
+    "evolve": "solver",
+    "initial_surface": "solver",
+    "params_from_dataset": "result",
+    "routed_residual": "solver",
+    "solve_steady_state": "solver",
+    "steady_state_residual": "solver",
+    "steady_state_spectrum": "spectrum",
+}
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name: str) -> object:
+    module = _NAMES.get(name)
+    if module is None:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_NAMES])

@@ -41,6 +41,7 @@ Dimensional values: growth rate ``σ D / l²`` [1/yr], wavelength ``2π l / k`` 
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -65,12 +66,14 @@ DEFAULT_POINTS = 96
 K_SCAN = np.geomspace(0.5, 400.0, 48)
 
 
+@functools.lru_cache(maxsize=8)
 def chebyshev_matrices(n: int) -> tuple[NDArray, NDArray, NDArray]:
     """Nodes ξ (ascending, on [0, ½]), first-derivative matrix and cumulative integral ∫_0^ξ.
 
     ``n + 1`` Gauss–Lobatto points ``t_j = −cos(jπ/n)`` mapped by ``ξ = (t + 1)/4``. The
     integration matrix maps values to Chebyshev coefficients (exact for degree ≤ n), integrates
-    them and evaluates the antiderivative that vanishes at ξ = 0.
+    them and evaluates the antiderivative that vanishes at ξ = 0. The arrays are read-only and
+    cached per ``n`` (every operator of a CI_cr search uses the same ones).
     """
     if n < 4:
         raise ValueError(f"need at least 4 collocation intervals, got {n}")
@@ -86,7 +89,10 @@ def chebyshev_matrices(n: int) -> tuple[NDArray, NDArray, NDArray]:
         anti = cheb.chebint(unit, lbnd=-1.0)  # antiderivative zero at t = −1 (ξ = 0)
         integ[:, j] = cheb.chebval(t, anti)
     # d/dξ = 4 d/dt and dξ = dt / 4
-    return (t + 1.0) / 4.0, 4.0 * deriv @ to_coef, 0.25 * integ @ to_coef
+    out = ((t + 1.0) / 4.0, 4.0 * deriv @ to_coef, 0.25 * integ @ to_coef)
+    for a in out:
+        a.flags.writeable = False
+    return out
 
 
 @dataclass(frozen=True)
