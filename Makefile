@@ -21,10 +21,11 @@ install: $(STAMP)
 
 ## test: create the virtualenv if needed, install landvar with its test deps, run the whole suite
 ## on every core (pytest-xdist; --dist loadfile keeps each test file, and so its module-scoped
-## fixtures, on one worker; TEST_WORKERS=0 runs it in this process)
+## fixtures, on one worker; TEST_WORKERS=0 runs it in this process; the 25 slowest tests are
+## listed at the end: CI's time budget is spent there)
 TEST_WORKERS ?= auto
 test: $(STAMP)
-	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile
+	$(BIN)/python -m pytest -n $(TEST_WORKERS) --dist loadfile --durations=25
 
 ## cluster-test: bring up a one-node SLURM cluster on this machine (root; installs Debian's
 ## slurm-wlm), run the cluster tests through it, and stop it again (-s: the log shows the
