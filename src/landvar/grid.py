@@ -195,3 +195,48 @@ def interpolate_bilinear(
     lower = values[row][:, col] * (1.0 - wx) + values[row][:, col + 1] * wx
     upper = values[row + 1][:, col] * (1.0 - wx) + values[row + 1][:, col + 1] * wx
     return lower * (1.0 - wy)[:, None] + upper * wy[:, None]
+
+
+def nested_dissection_order(ny: int, nx: int, leaf: int = 64) -> NDArray[np.int64]:
+    """Flat node indices of an ``ny`` x ``nx`` grid in geometric nested-dissection order.
+
+    A block of nodes is split across its longer side by one full line of nodes, the separator:
+    the nodes of the first half come first, then those of the second, then the separator, each
+    half ordered the same way down to blocks of at most ``leaf`` nodes (or thinner than 3
+    lines), which keep row-major order. A line separates its halves for any stencil of
+    8-neighbours (nodes on either side differ by at least two rows or columns), so eliminating
+    a sparse matrix with such a stencil in this order keeps each half's fill inside it until
+    the separators: O(N log N) fill, and dense separator blocks that a supernodal LU
+    factorises with level-3 BLAS (George 1973, "Nested dissection of a regular finite element
+    mesh", SIAM J. Numer. Anal. 10).
+
+    Returns
+    -------
+    int64 array (ny * nx,)
+        A permutation of ``range(ny * nx)``: position k holds the node eliminated k-th.
+    """
+    ny = _check_count("ny", ny)
+    nx = _check_count("nx", nx)
+    leaf = check_integer("leaf", leaf, "a positive integer")
+    if leaf < 1:
+        raise ValueError(f"leaf must be a positive integer, got {leaf}")
+    index = np.arange(ny * nx, dtype=np.int64).reshape(ny, nx)
+    pieces: list[NDArray[np.int64]] = []
+
+    def dissect(r0: int, r1: int, c0: int, c1: int) -> None:
+        rows, cols = r1 - r0, c1 - c0
+        if rows * cols <= leaf or max(rows, cols) < 3:
+            pieces.append(index[r0:r1, c0:c1].ravel())
+        elif cols >= rows:
+            mid = (c0 + c1) // 2
+            dissect(r0, r1, c0, mid)
+            dissect(r0, r1, mid + 1, c1)
+            pieces.append(index[r0:r1, mid])
+        else:
+            mid = (r0 + r1) // 2
+            dissect(r0, mid, c0, c1)
+            dissect(mid + 1, r1, c0, c1)
+            pieces.append(index[mid, c0:c1])
+
+    dissect(0, ny, 0, nx)  # depth ~ log2(ny nx / leaf): recursion is shallow
+    return np.concatenate(pieces)

@@ -42,6 +42,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -115,12 +116,25 @@ class PeriodicStripe:
         """``l² / D`` [yr], the unit of the nondimensional growth rates."""
         return self.width**2 / self.D
 
-    @property
+    @cached_property
     def cells(self) -> NDArray[np.float64]:
         """Cell area of each node [m²] (0 on the outlet rows; every column is interior)."""
         area = np.full(self.grid.shape, self.dx**2)
         area[0] = area[-1] = 0.0
+        area.flags.writeable = False
         return area
+
+    @cached_property
+    def _wrap(self) -> tuple[NDArray[np.int64], NDArray[np.int64]]:
+        """Flat padded indices of the real nodes, and a lookup from padded flat index to
+        wrapped flat index whose last entry maps "no receiver" (-1) to -1."""
+        ny, nxp, nx = self.grid.ny, self.padded.nx, self.grid.nx
+        rows, cols = np.divmod(np.arange(ny * nx, dtype=np.int64), nx)
+        real = rows * nxp + cols + 1
+        p_rows, p_cols = np.divmod(np.arange(ny * nxp, dtype=np.int64), nxp)
+        lookup = np.append(p_rows * nx + (p_cols - 1) % nx, -1)
+        real.flags.writeable = lookup.flags.writeable = False
+        return real, lookup
 
     def _pad(self, field_: NDArray[np.float64]) -> NDArray[np.float64]:
         return np.concatenate([field_[:, -1:], field_, field_[:, :1]], axis=1)
@@ -136,23 +150,17 @@ class PeriodicStripe:
         routing = route_dinf(padded, self.padded)
         if routing.n_pits:
             raise ValueError(f"the stripe surface has {routing.n_pits} pits")
-        rec = routing.receivers
-        prop = routing.proportions
-        ny, nxp, nx = g.ny, self.padded.nx, g.nx
-        real = np.zeros((ny, nxp), dtype=bool)
-        real[:, 1 : nx + 1] = True
-        real = real.ravel()
-        rec_real = rec[real]
-        r_rows, r_pcols = np.divmod(rec_real, nxp)
-        wrapped = np.where(rec_real >= 0, r_rows * nx + (r_pcols - 1) % nx, -1)
+        real, lookup = self._wrap
+        # receivers of the real nodes, as flat indices of the wrapped grid (-1 stays -1)
+        wrapped = lookup[routing.receivers[real]]
         # every receiver lies strictly below its donor, so decreasing elevation is a
         # topological order of the wrapped graph
         order = np.argsort(-h.ravel(), kind="stable")
-        area = accumulate_graph(order, wrapped, prop[real], self.cells.ravel())
+        area = accumulate_graph(order, wrapped, routing.proportions[real], self.cells.ravel())
         area_padded = self._pad(area.reshape(g.shape))
         residual = routed_residual(
             padded, self.padded, routing, area_padded, D=self.D, K=self.K, U=self.U, m=self.m
-        )[:, 1 : nx + 1]
+        )[:, 1 : g.nx + 1]
         return self._narrow(residual), self._narrow(area.reshape(g.shape))
 
     def _widen(self, h: NDArray[np.float64]) -> NDArray[np.float64]:
