@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from landvar.grid import RasterGrid, interpolate_bilinear, nested_dissection_order, same_extent
+from landvar.grid import RasterGrid, interpolate_bilinear, same_extent
 
 
 def test_geometry_and_status() -> None:
@@ -98,50 +98,3 @@ def test_bilinear_interpolation_refuses_other_domains_and_shapes() -> None:
         interpolate_bilinear(np.zeros((3, 3)), source, RasterGrid(ny=21, nx=21, dx=0.5))
     assert same_extent(source, RasterGrid(ny=41, nx=41, dx=0.25))
     assert not same_extent(source, RasterGrid(ny=41, nx=21, dx=0.25))
-
-
-@pytest.mark.parametrize(("ny", "nx", "leaf"), [(3, 3, 1), (5, 17, 4), (101, 701, 64), (64, 3, 1)])
-def test_nested_dissection_orders_every_node_once(ny, nx, leaf) -> None:
-    order = nested_dissection_order(ny, nx, leaf)
-    assert order.dtype == np.int64
-    assert np.array_equal(np.sort(order), np.arange(ny * nx))
-
-
-def test_nested_dissection_puts_the_separator_last() -> None:
-    # 3 x 7, blocks of at most 9 nodes: one split across the longer side at column 3; the two
-    # 3 x 3 halves in row-major order, then the separating column
-    order = nested_dissection_order(3, 7, leaf=9)
-    index = np.arange(21).reshape(3, 7)
-    expected = np.concatenate([index[:, :3].ravel(), index[:, 4:].ravel(), index[:, 3]])
-    assert np.array_equal(order, expected)
-
-
-def test_nested_dissection_cuts_the_fill_of_a_nine_point_operator() -> None:
-    # The LU of an 8-neighbour (9-point) M-matrix on 64 x 64 nodes, eliminated without
-    # pivoting: in row-major order the factor fills the whole band (~n * 2 * 64 entries), in
-    # nested-dissection order O(n log n). Fill counts are structural (no cancellation in an
-    # M-matrix without pivoting), so the comparison is exact on any CPU.
-    import scipy.sparse as sp
-    from scipy.sparse.linalg import splu
-
-    n = 64
-    one = sp.diags([1.0, 1.0, 1.0], [-1, 0, 1], shape=(n, n))
-    stencil = sp.kron(one, one).tocsc()  # the 3 x 3 block of every node
-    mat = (9.0 * sp.identity(n * n) - stencil + sp.identity(n * n)).tocsc()
-
-    def fill(order):
-        permuted = sp.csc_matrix(mat[order][:, order])
-        lu = splu(permuted, permc_spec="NATURAL", diag_pivot_thresh=0.0)
-        return lu.L.nnz + lu.U.nnz
-
-    natural = fill(np.arange(n * n))
-    dissected = fill(nested_dissection_order(n, n, leaf=16))
-    assert natural > 2 * n * n * n * 0.9  # the band is full: the baseline is what it claims
-    assert dissected < 0.5 * natural
-
-
-def test_nested_dissection_refuses_bad_sizes() -> None:
-    with pytest.raises(ValueError, match="leaf"):
-        nested_dissection_order(5, 5, leaf=0)
-    with pytest.raises(ValueError, match="ny"):
-        nested_dissection_order(2, 5)

@@ -126,28 +126,11 @@ def test_the_diagonally_pivoted_lu_passes_its_probe(channelled, monkeypatch):
         return splu(matrix, permc_spec=permc_spec, **kwargs)
 
     monkeypatch.setattr(spectrum, "splu", recording_splu)
-    lu = spectrum._factorize(big, ops)
-    assert orderings == ["NATURAL"]  # in the nested-dissection order, no fallback
+    lu = spectrum._factorize(big)
+    assert orderings == ["MMD_AT_PLUS_A"]
     b = np.random.default_rng(3).standard_normal(big.shape[0])
     x = lu.solve(b)
     assert np.linalg.norm(big @ x - b) / np.linalg.norm(b) <= spectrum.PROBE_RTOL
-
-
-def test_the_augmented_order_pairs_each_node_s_unknowns(channelled):
-    # every unknown once; an interior node's elevation right before its area, an outlet's
-    # area alone, nodes in the grid's nested-dissection order
-    from landvar.grid import nested_dissection_order
-    from landvar.lem._state import Operators
-
-    p, _ = channelled
-    ops = Operators.build(p.grid)
-    order = spectrum.augmented_order(ops)
-    assert np.array_equal(np.sort(order), np.arange(ops.n + p.grid.size))
-    areas = order[order >= ops.n] - ops.n
-    assert np.array_equal(areas, nested_dissection_order(p.grid.ny, p.grid.nx))
-    where = np.empty(order.size, dtype=np.int64)
-    where[order] = np.arange(order.size)
-    assert np.array_equal(where[ops.n + ops.interior], where[np.arange(ops.n)] + 1)
 
 
 def test_bad_arguments_are_refused(channelled):

@@ -30,7 +30,6 @@ import scipy.sparse as sp
 from numpy.typing import ArrayLike, NDArray
 from scipy.sparse.linalg import LinearOperator, eigs, splu
 
-from landvar.grid import nested_dissection_order
 from landvar.lem._state import Operators, coupled_matrix, evaluate, system_matrix
 from landvar.lem.params import LEMParams
 
@@ -94,63 +93,31 @@ def _dense(state, p, ops) -> tuple[NDArray, NDArray]:
     return np.linalg.eig(jac)
 
 
-def augmented_order(ops: Operators) -> NDArray[np.int64]:
-    """Elimination order of the augmented system's unknowns (the ``ops.n`` elevations of the
-    interior nodes, then the areas of all grid nodes): the grid's nested-dissection order
-    (:func:`landvar.grid.nested_dissection_order`), each node's elevation before its area."""
-    grid = ops.grid
-    nodes = nested_dissection_order(grid.ny, grid.nx)
-    elevation = np.full(grid.size, -1, dtype=np.int64)
-    elevation[ops.interior] = np.arange(ops.n)
-    pairs = np.stack([elevation[nodes], ops.n + nodes], axis=1).ravel()
-    return pairs[pairs >= 0]  # outlets have no elevation unknown
-
-
-class _OrderedLU:
-    """``splu`` of ``A[perm][:, perm]`` solving ``A x = b`` in the original unknowns."""
-
-    def __init__(self, lu, perm: NDArray[np.int64] | None) -> None:
-        self.lu, self.perm = lu, perm
-
-    def solve(self, b: NDArray[np.float64]) -> NDArray[np.float64]:
-        if self.perm is None:
-            return self.lu.solve(b)
-        x = np.empty_like(b)
-        x[self.perm] = self.lu.solve(b[self.perm])
-        return x
-
-
-def _factorize(big: sp.csc_matrix, ops: Operators) -> _OrderedLU:
+def _factorize(big: sp.csc_matrix):
     """Sparse LU of the augmented shift-invert matrix, checked on a probe solve.
 
-    The unknowns are eliminated in the grid's nested-dissection order
-    (:func:`augmented_order`) with diagonal pivots: SuperLU's own minimum-degree ordering of
-    these matrices gives a little less fill but no dense supernodes, and on the 701 x 101
-    stripe its factorisation took 8x as long and each solve 1.5x (docs/solver.md). Diagonal
-    pivoting is not proven stable here (the coupling blocks are not diagonally dominant),
-    hence the probe: if the relative residual of one solve is not finite or exceeds
-    :data:`PROBE_RTOL`, the matrix is refactorised with COLAMD and partial pivoting.
+    Minimum degree on A^T + A with diagonal pivots keeps the factor sparser than COLAMD with
+    partial pivoting on these matrices, and each of ARPACK's solves costs in proportion to the
+    factor's fill. Diagonal pivoting is not proven stable here
+    (the coupling blocks are not diagonally dominant), hence the probe: if the relative
+    residual of one solve is not finite or exceeds :data:`PROBE_RTOL`, the matrix is
+    refactorised with COLAMD and partial pivoting.
     """
-    perm = augmented_order(ops)
-    ordered = sp.csc_matrix(big[perm][:, perm])
-    lu = _OrderedLU(
-        splu(
-            ordered, permc_spec="NATURAL", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True)
-        ),
-        perm,
+    lu = splu(
+        big, permc_spec="MMD_AT_PLUS_A", diag_pivot_thresh=0.0, options=dict(SymmetricMode=True)
     )
     # a fixed probe: reruns make the same choice, so their results stay bit-identical
     probe = np.random.default_rng(1).standard_normal(big.shape[0])
     residual = np.linalg.norm(big @ lu.solve(probe) - probe) / np.linalg.norm(probe)
     if np.isfinite(residual) and residual <= PROBE_RTOL:
         return lu
-    return _OrderedLU(splu(big, permc_spec="COLAMD"), None)
+    return splu(big, permc_spec="COLAMD")
 
 
 def _near(state, p, ops, sigma: float, k: int, tol: float) -> tuple[NDArray, NDArray, float]:
     """The k eigenvalues of J nearest ``sigma`` [1/yr], their eigenvectors and the radius."""
     mat = system_matrix(state, p, ops, sigma)  # sigma I - J_h
-    lu = _factorize(sp.csc_matrix(coupled_matrix(state, p, ops, mat)), ops)
+    lu = _factorize(sp.csc_matrix(coupled_matrix(state, p, ops, mat)))
     n = ops.n
     pad = np.zeros(ops.grid.size)  # right-hand side of the area unknowns
 
