@@ -21,7 +21,9 @@ Two forms:
 the tiny test config). The tables come from every ``logs/**/*.bench.tsv``: Snakemake's
 ``benchmark:`` file of each job (columns ``s``: wall seconds of the job, ``max_rss``: peak
 resident memory in MB, sampled by Snakemake, NA for jobs shorter than its first sample,
-``cpu_time``: CPU seconds). Each file's rule is read from the job blocks in the run's
+``cpu_time``: CPU seconds at Snakemake's last sample of the job, taken twice a second
+for its first ~15 s and every 30 s after, so up to 30 s of a job's CPU is missing: the CPU
+columns are lower bounds). Each file's rule is read from the job blocks in the run's
 snakemake logs (``rule <name>:`` ... ``benchmark: <path>``). Per rule: the number of jobs, the
 summed and the largest wall seconds, the summed CPU seconds and the largest RSS; then the
 slowest jobs. The rule ``all`` (no benchmark) is the one job without a file.

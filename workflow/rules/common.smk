@@ -27,9 +27,9 @@ from landvar.sources import command_hashes
 # The interpreter running Snakemake has landvar installed; jobs use the same one.
 PYTHON = sys.executable
 LANDVAR = f"{PYTHON} -m landvar"
-# Every job's thread pools sized to its `threads:`. OpenBLAS and OpenMP default to every core,
-# so two single-thread jobs side by side oversubscribe the machine: in a cold default run on 2
-# cores, jobs beside an unpinned diagnose job got a third of a core (44 s wall, 15 s CPU).
+# Every job's thread pools sized to its `threads:`. numba, OpenBLAS and OpenMP default to every
+# core, so jobs that Snakemake schedules side by side, one core each, would oversubscribe the
+# machine.
 PIN_THREADS = "NUMBA_NUM_THREADS={threads} OPENBLAS_NUM_THREADS={threads} OMP_NUM_THREADS={threads} "
 
 

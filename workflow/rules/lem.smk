@@ -19,8 +19,6 @@ rule lem_steady_state:
         landvar=LANDVAR,
         code=command_hash("lem"),
         initial=lem_initial_args,
-    # every thread pool sized to the job: OpenBLAS's default (all cores) made the solver's
-    # GMRES 2.3x slower in CPU time on this 2-core machine (700 x 100, CI = 100: 70 s vs 30 s)
     shell:
         PIN_THREADS + "{params.landvar} lem --params {input.params} --out {output}"
         " {params.initial} --max-mem-mb {resources.mem_mb}"
