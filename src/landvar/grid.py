@@ -20,15 +20,15 @@ from numpy.typing import NDArray
 MIN_NODES = 3
 
 
-def check_integer(name: str, value: object, what: str = "an integer") -> int:
+def check_integer(value: object, name: str, what: str = "an integer") -> int:
     """Return ``value`` as an int after checking it is an integer (a bool is not).
 
     Parameters
     ----------
-    name : str
-        The parameter's name, for the message.
     value : object
         The value to check.
+    name : str
+        The parameter's name, for the message.
     what : str
         What the value must be, for the message: ``"<name> must be <what>, got <value>"``.
     """
@@ -37,18 +37,49 @@ def check_integer(name: str, value: object, what: str = "an integer") -> int:
     return int(value)
 
 
-def check_real(name: str, value: object, what: str = "a real number") -> float:
+def check_real(
+    value: object,
+    name: str,
+    *,
+    positive: bool = False,
+    nonneg: bool = False,
+    finite: bool = True,
+    what: str = "a real number",
+) -> float:
     """Return ``value`` as a float after checking it is a real number (a bool is not).
 
-    Parameters as for :func:`check_integer`; NaN and infinities pass (callers bound them).
+    The one number check of the package: every parameter check calls it, so that every
+    message reads the same.
+
+    Parameters
+    ----------
+    value : object
+        The value to check. NaN is always refused.
+    name : str
+        The parameter's name, for the message.
+    positive, nonneg : bool
+        Also require ``> 0`` or ``>= 0``.
+    finite : bool
+        Refuse infinities (False lets ``±inf`` pass, for limits such as a wall time).
+    what : str
+        What the value must be, for the message of a value that is not a number.
     """
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise ValueError(f"{name} must be {what}, got {value!r}")
-    return float(value)
+    out = float(value)
+    if math.isnan(out):
+        raise ValueError(f"{name} is NaN")
+    if finite and math.isinf(out):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    if positive and out <= 0.0:
+        raise ValueError(f"{name} must be > 0, got {value!r}")
+    if nonneg and out < 0.0:
+        raise ValueError(f"{name} must be >= 0, got {value!r}")
+    return out
 
 
 def _check_count(name: str, value: object) -> int:
-    count = check_integer(name, value, "an integer number of nodes")
+    count = check_integer(value, name, "an integer number of nodes")
     if count < MIN_NODES:
         raise ValueError(f"{name} must be at least {MIN_NODES} nodes, got {value}")
     return count
@@ -56,7 +87,7 @@ def _check_count(name: str, value: object) -> int:
 
 def check_spacing(dx: object, name: str = "dx") -> float:
     """Return ``dx`` as a float after checking it is a finite positive number [m]."""
-    value = check_real(name, dx, "a positive number of metres")
+    value = check_real(dx, name, finite=False, what="a positive number of metres")
     if not math.isfinite(value) or value <= 0.0:
         raise ValueError(f"{name} must be finite and > 0 m, got {dx!r}")
     return value

@@ -3,7 +3,13 @@
 import numpy as np
 import pytest
 
-from landvar.grid import RasterGrid, interpolate_bilinear, same_extent
+from landvar.grid import (
+    RasterGrid,
+    check_integer,
+    check_real,
+    interpolate_bilinear,
+    same_extent,
+)
 
 
 def test_geometry_and_status() -> None:
@@ -40,6 +46,33 @@ def test_like_and_frozen() -> None:
 def test_bad_grid_names_the_argument(kwargs, name) -> None:
     with pytest.raises(ValueError, match=name):
         RasterGrid(**kwargs)
+
+
+@pytest.mark.parametrize(
+    ("value", "kwargs", "message"),
+    [
+        (True, {}, "x must be a real number, got True"),
+        ("1", {}, "x must be a real number, got '1'"),
+        (float("nan"), {"finite": False}, "x is NaN"),
+        (float("inf"), {}, "x must be finite, got inf"),
+        (0.0, {"positive": True}, "x must be > 0, got 0.0"),
+        (-1, {"nonneg": True}, "x must be >= 0, got -1"),
+    ],
+)
+def test_check_real_refuses_with_the_name_and_the_value(value, kwargs, message) -> None:
+    with pytest.raises(ValueError, match=f"^{message}$"):
+        check_real(value, "x", **kwargs)
+
+
+def test_check_real_and_check_integer_accept() -> None:
+    assert check_real(3, "x") == 3.0 and type(check_real(3, "x")) is float
+    assert check_real(np.float32(0.5), "x", positive=True) == 0.5
+    assert check_real(float("inf"), "x", finite=False, positive=True) == float("inf")
+    assert check_real(0.0, "x", nonneg=True) == 0.0
+    assert check_integer(np.int64(4), "n") == 4 and type(check_integer(4, "n")) is int
+    for bad in (True, 4.0, "4"):
+        with pytest.raises(ValueError, match="^n must be an integer, got "):
+            check_integer(bad, "n")
 
 
 # --------------------------------------------------------------------------- interpolation

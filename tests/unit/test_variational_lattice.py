@@ -5,6 +5,7 @@ import pytest
 from scipy.integrate import quad
 from scipy.special import dawsn
 
+from landvar.grid import check_real
 from landvar.variational import closed_forms as cf
 from landvar.variational import lattice as lat
 
@@ -68,7 +69,7 @@ def test_field_validation_names_parameter():
     with pytest.raises(ValueError, match="NaN"):
         lat.as_field(np.full((4, 4), np.nan))
     with pytest.raises(ValueError, match="K"):
-        lat.check_real(-1.0, "K", positive=True)
+        check_real(-1.0, "K", positive=True)
 
 
 def test_stripe_profile_matches_dawson_for_m1():

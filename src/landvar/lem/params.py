@@ -15,13 +15,6 @@ from dataclasses import dataclass, field
 from landvar.grid import RasterGrid, check_real
 
 
-def _real(name: str, value: object) -> float:
-    out = check_real(name, value)
-    if math.isnan(out):
-        raise ValueError(f"{name} is NaN")
-    return out
-
-
 def _integer(name: str, value: object) -> int:
     # integral floats (as netCDF attributes may come back) are accepted, others are not
     if isinstance(value, bool):
@@ -93,10 +86,11 @@ class LEMParams:
     def __post_init__(self) -> None:
         for name in ("nx", "ny", "seed", "max_steps"):
             object.__setattr__(self, name, _integer(name, getattr(self, name)))
-        for name in ("dx", "m", "K", "D", "U", "perturbation", "tol", "max_wall_time"):
-            object.__setattr__(self, name, _real(name, getattr(self, name)))
-        for name in ("dt_initial", "dt_growth", "dt_max"):
-            object.__setattr__(self, name, _real(name, getattr(self, name)))
+        # infinities pass here (limits such as max_wall_time may be infinite); the bounds of
+        # each field are checked below
+        names = ("dx", "m", "K", "D", "U", "perturbation", "tol", "max_wall_time")
+        for name in (*names, "dt_initial", "dt_growth", "dt_max"):
+            object.__setattr__(self, name, check_real(getattr(self, name), name, finite=False))
         if self.nx < 3:
             raise ValueError(f"nx must be at least 3 nodes, got {self.nx}")
         if self.ny < 3:
@@ -141,23 +135,23 @@ class LEMParams:
         """
         if "K" in fields:
             raise ValueError("K is set by ci; do not pass both")
-        ci = _real("ci", ci)
+        ci = check_real(ci, "ci", finite=False)
         if not (math.isfinite(ci) and ci >= 0):
             raise ValueError(f"ci must be finite and >= 0, got {ci!r}")
         for name in ("nx", "ny", "dx", "m", "D"):
             if name not in fields:
                 raise ValueError(f"from_ci needs {name}")
-        D = _real("D", fields["D"])
+        D = check_real(fields["D"], "D", finite=False)
         if not (math.isfinite(D) and D > 0):
             raise ValueError(f"D must be finite and > 0 when K is set from ci, got {D!r}")
-        m = _real("m", fields["m"])
+        m = check_real(fields["m"], "m", finite=False)
         if not (math.isfinite(m) and m > 0):
             raise ValueError(f"m must be finite and > 0, got {m!r}")
         if length is None:
             nx = _integer("nx", fields["nx"])
             ny = _integer("ny", fields["ny"])
-            length = (min(nx, ny) - 1) * _real("dx", fields["dx"])
-        length = _real("length", length)
+            length = (min(nx, ny) - 1) * check_real(fields["dx"], "dx", finite=False)
+        length = check_real(length, "length", finite=False)
         if not (math.isfinite(length) and length > 0):
             raise ValueError(f"length must be finite and > 0 m, got {length!r}")
         return cls(K=ci * D / length ** (m + 1), **fields)  # type: ignore[arg-type]

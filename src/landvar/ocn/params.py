@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import dataclasses
-import math
 import numbers
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -21,16 +20,9 @@ SCHEDULES = ("none", "geometric")
 
 
 def _integer(name: str, value: object, minimum: int) -> int:
-    out = check_integer(name, value)
+    out = check_integer(value, name)
     if out < minimum:
         raise ValueError(f"{name} must be >= {minimum}, got {value}")
-    return out
-
-
-def _real(name: str, value: object) -> float:
-    out = check_real(name, value)
-    if not math.isfinite(out):
-        raise ValueError(f"{name} must be finite, got {value!r}")
     return out
 
 
@@ -102,7 +94,7 @@ class OCNParams:
         put(self, "ny", _integer("ny", self.ny, 3))
         if self.nx * self.ny > MAX_NODES:
             raise ValueError(f"nx * ny must be at most {MAX_NODES} nodes, got {self.nx * self.ny}")
-        put(self, "gamma", _real("gamma", self.gamma))
+        put(self, "gamma", check_real(self.gamma, "gamma"))
         put(self, "sense", _choice("sense", self.sense, SENSES))
         put(self, "seed", _integer("seed", self.seed, 0))
         put(self, "patience", _integer("patience", self.patience, 1))
@@ -115,8 +107,8 @@ class OCNParams:
         put(self, "link_length", link)
         schedule = "none" if self.schedule is None else self.schedule
         put(self, "schedule", _choice("schedule", schedule, SCHEDULES))
-        put(self, "t0", _real("t0", self.t0))
-        put(self, "cooling", _real("cooling", self.cooling))
+        put(self, "t0", check_real(self.t0, "t0"))
+        put(self, "cooling", check_real(self.cooling, "cooling"))
         if self.schedule == "geometric":
             if self.t0 <= 0.0:
                 raise ValueError(f"t0 must be > 0 with schedule='geometric', got {self.t0}")

@@ -99,16 +99,16 @@ class StatisticsSettings:
 
     def __post_init__(self) -> None:
         for name in ("length", "channel_threshold"):
-            value = check_real(name, getattr(self, name))
+            value = check_real(getattr(self, name), name, finite=False)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValueError(f"{name} must be finite and > 0 m, got {value!r}")
-        lo, hi = (check_real("beta_range", v) for v in self.beta_range)
+        lo, hi = (check_real(v, "beta_range", finite=False) for v in self.beta_range)
         if not (0.0 < lo < hi and math.isfinite(hi)):
             raise ValueError(
                 f"beta_range must satisfy 0 < x_min < x_max [m], got {self.beta_range}"
             )
         object.__setattr__(self, "beta_range", (lo, hi))
-        ring = check_real("ring_fraction", self.ring_fraction)
+        ring = check_real(self.ring_fraction, "ring_fraction")
         if not 0.0 < ring < 0.5:
             raise ValueError(f"ring_fraction must be in (0, 0.5), got {ring!r}")
 

@@ -9,7 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.integrate import quad, solve_ivp
 
-from landvar.variational.lattice import check_real
+from landvar.grid import check_real
 
 
 def stripe_d0_elevation(s: ArrayLike, L: float, m: float, U: float, K: float) -> NDArray:

@@ -18,25 +18,19 @@ from landvar.exceedance import (
     exceedance,
     fit_exceedance_exponent,
 )
+from landvar.grid import check_real, check_spacing
 from landvar.variational import dual
 from landvar.variational import second_variation as sv
 from landvar.variational.channels import CHANNEL_FRACTION, channel_statistics, valley_width
 from landvar.variational.facet_j2 import FacetJ2
 from landvar.variational.identities import (
-    check_exponent,
+    check_coefficients,
     continuum_identities,
     grid_identities,
     route,
 )
 from landvar.variational.k0 import k0_functionals
-from landvar.variational.lattice import (
-    as_field,
-    cell_gradient,
-    check_real,
-    interior,
-    spacing,
-    trapezoid,
-)
+from landvar.variational.lattice import as_field, cell_gradient, interior, trapezoid
 from landvar.variational.morphology import mean_profile, profile_fullness, symmetry_defect
 
 #: reroutes sampled by the dual test of one steady state or network
@@ -317,10 +311,8 @@ def diagnose_steady_state(
     h = as_field(elevation, "elevation")
     if h.ndim != 2:
         raise ValueError("elevation must be a 2-D array")
-    dx = spacing(dx)
-    m = check_exponent(m)
-    K = check_real(K, "K", nonneg=True)
-    D = check_real(D, "D", nonneg=True)
+    dx = check_spacing(dx)
+    m, K, D = check_coefficients(m, K, D, k_zero=True)
     U = check_real(U, "U", positive=True)
     if K == 0.0 and D == 0.0:
         raise ValueError("K and D cannot both be 0")

@@ -21,7 +21,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from landvar import graph
-from landvar.variational.lattice import as_field, check_real, spacing
+from landvar.grid import check_real, check_spacing
+from landvar.variational.lattice import as_field
 
 
 def _as_receivers(receivers: ArrayLike, shape: tuple[int, int]) -> NDArray[np.int64]:
@@ -54,7 +55,7 @@ def d8_receivers(elevation: ArrayLike, dx: float) -> NDArray[np.int64]:
     h = as_field(elevation, "elevation")
     if h.ndim != 2:
         raise ValueError("elevation must be a 2-D array")
-    dx = spacing(dx)
+    dx = check_spacing(dx)
     ny, nx = h.shape
     core = h[1:-1, 1:-1]
     best = np.zeros(core.shape)

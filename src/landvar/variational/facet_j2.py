@@ -42,11 +42,11 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from landvar.grid import RasterGrid
+from landvar.grid import RasterGrid, check_spacing
 from landvar.routing import FlowRouting, accumulate, route_dinf
 from landvar.routing.dinf import FACET_CARDINAL_OFFSET, FACET_DIAGONAL_OFFSET
 from landvar.variational.identities import link_factor
-from landvar.variational.lattice import as_field, boundary_mask, spacing
+from landvar.variational.lattice import as_field, boundary_mask
 from landvar.variational.second_variation import exponent_p, prefactor
 
 
@@ -85,7 +85,7 @@ class FacetJ2:
         if h.ndim != 2:
             raise ValueError("elevation must be a 2-D array for the D-infinity J2")
         self.h = h
-        self.dx = spacing(dx)
+        self.dx = check_spacing(dx)
         self.p = exponent_p(m)
         self.c = prefactor(m, K, U)
         grid = RasterGrid.like(h, self.dx)

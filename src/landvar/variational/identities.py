@@ -36,16 +36,14 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from landvar.grid import RasterGrid
+from landvar.grid import RasterGrid, check_real, check_spacing
 from landvar.routing import FlowRouting, accumulate, route_dinf
 from landvar.variational.lattice import (
     as_field,
     boundary_flux,
     boundary_mask,
-    check_real,
     interior,
     laplacian_interior,
-    spacing,
     trapezoid,
 )
 
@@ -53,6 +51,14 @@ from landvar.variational.lattice import (
 def check_exponent(m: object) -> float:
     """The erosion exponent ``m`` (> 0) after validation."""
     return check_real(m, "m", positive=True)
+
+
+def check_coefficients(
+    m: object, K: object, D: object, *, k_zero: bool = False
+) -> tuple[float, float, float]:
+    """``(m, K, D)`` after validation: m > 0, D >= 0 and K > 0 (K >= 0 with ``k_zero``)."""
+    K = check_real(K, "K", nonneg=True) if k_zero else check_real(K, "K", positive=True)
+    return check_exponent(m), K, check_real(D, "D", nonneg=True)
 
 
 def area_power(a: NDArray, m: float) -> tuple[NDArray[np.float64], int]:
@@ -118,10 +124,8 @@ def continuum_identities(
     a = as_field(a, "a")
     if a.shape != h.shape:
         raise ValueError(f"a has shape {a.shape}, elevation has shape {h.shape}")
-    dx = spacing(dx)
-    m = check_exponent(m)
-    K = check_real(K, "K", positive=True)
-    D = check_real(D, "D", nonneg=True)
+    dx = check_spacing(dx)
+    m, K, D = check_coefficients(m, K, D)
     U = check_real(U, "U", positive=True)
     _check_boundary_zero(h)
     if np.any(interior(a) <= 0.0):
@@ -230,10 +234,8 @@ def grid_identities(
     h = as_field(elevation, "elevation")
     if h.ndim != 2:
         raise ValueError("elevation must be a 2-D array for the D-infinity grid identities")
-    dx = spacing(dx)
-    m = check_exponent(m)
-    K = check_real(K, "K", positive=True)
-    D = check_real(D, "D", nonneg=True)
+    dx = check_spacing(dx)
+    m, K, D = check_coefficients(m, K, D)
     u = np.asarray(U, dtype=float)
     if u.ndim == 0:
         u = np.full(h.shape, check_real(float(u), "U", positive=True))

@@ -13,8 +13,9 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import ArrayLike
 
+from landvar.grid import check_real, check_spacing
 from landvar.variational.identities import link_factor, route
-from landvar.variational.lattice import as_field, check_real, interior, spacing
+from landvar.variational.lattice import as_field, interior
 
 
 def invariance_statistics(
@@ -77,7 +78,7 @@ def mean_elevation_statistics(
         states: ``*_mean``, ``*_std`` (ddof 0) and ``*_spread`` = (max − min)/mean for
         ``ratio_trapezoid``, ``ratio_interior``, ``ratio_grid`` and ``mean_F``; ``n_states``.
     """
-    dx = spacing(dx)
+    dx = check_spacing(dx)
     if len(elevations) < 1:
         raise ValueError("elevations must contain at least one steady state")
     trap, inner, meanf = [], [], []

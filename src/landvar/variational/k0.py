@@ -21,14 +21,8 @@ import scipy.sparse as sp
 import scipy.sparse.linalg as spla
 from numpy.typing import ArrayLike, NDArray
 
-from landvar.variational.lattice import (
-    as_field,
-    boundary_mask,
-    check_real,
-    link_differences,
-    spacing,
-    trapezoid,
-)
+from landvar.grid import check_real, check_spacing
+from landvar.variational.lattice import as_field, boundary_mask, link_differences, trapezoid
 
 
 def solve_poisson(shape: tuple[int, ...], dx: float, D: float, U: float) -> NDArray[np.float64]:
@@ -36,7 +30,7 @@ def solve_poisson(shape: tuple[int, ...], dx: float, D: float, U: float) -> NDAr
 
     Direct sparse solve (SuperLU); for the 101 x 101 square this takes ~0.1 s.
     """
-    dx = spacing(dx)
+    dx = check_spacing(dx)
     D = check_real(D, "D", positive=True)
     U = check_real(U, "U", positive=True)
     shape = tuple(int(n) for n in shape)
@@ -96,7 +90,7 @@ def k0_functionals(
     g = as_field(variation, "variation")
     if g.shape != h.shape:
         raise ValueError(f"variation has shape {g.shape}, elevation has shape {h.shape}")
-    dx = spacing(dx)
+    dx = check_spacing(dx)
     D = check_real(D, "D", positive=True)
     U = check_real(U, "U", positive=True)
     bnd = boundary_mask(h.shape)

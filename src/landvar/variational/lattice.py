@@ -22,13 +22,8 @@ Three discretisations are used, each for a stated reason:
 
 from __future__ import annotations
 
-import math
-import numbers
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-
-from landvar.grid import check_spacing
 
 
 def as_field(values: ArrayLike, name: str = "elevation", min_nodes: int = 3) -> NDArray:
@@ -44,25 +39,6 @@ def as_field(values: ArrayLike, name: str = "elevation", min_nodes: int = 3) -> 
     if not np.isfinite(arr).all():
         raise ValueError(f"{name} contains NaN or infinite values")
     return arr
-
-
-def check_real(value: object, name: str, *, positive: bool = False, nonneg: bool = False) -> float:
-    """``value`` as a finite float; ``positive``/``nonneg`` add the sign check. Names the param."""
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
-        raise ValueError(f"{name} must be a real number, got {value!r}")
-    out = float(value)
-    if not math.isfinite(out):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-    if positive and out <= 0.0:
-        raise ValueError(f"{name} must be > 0, got {value!r}")
-    if nonneg and out < 0.0:
-        raise ValueError(f"{name} must be >= 0, got {value!r}")
-    return out
-
-
-def spacing(dx: object) -> float:
-    """Node spacing ``dx`` [m] after validation."""
-    return check_spacing(dx)
 
 
 def interior(field: NDArray) -> NDArray:

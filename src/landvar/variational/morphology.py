@@ -18,7 +18,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from landvar.variational.lattice import as_field, check_real, spacing
+from landvar.grid import check_real, check_spacing
+from landvar.variational.lattice import as_field
 
 
 def symmetry_images(h: NDArray) -> list[NDArray]:
@@ -65,7 +66,7 @@ def mean_profile(
     h = as_field(elevation, "elevation")
     if h.ndim != 2:
         raise ValueError("elevation must be a 2-D array")
-    dx = spacing(dx)
+    dx = check_spacing(dx)
     x = np.arange(h.shape[1]) * dx
     if x_window is None:
         cols = np.arange(1, h.shape[1] - 1)

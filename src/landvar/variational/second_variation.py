@@ -47,13 +47,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg import eigh
 
-from landvar.variational.lattice import (
-    as_field,
-    boundary_mask,
-    cell_gradient,
-    check_real,
-    spacing,
-)
+from landvar.grid import check_real, check_spacing
+from landvar.variational.lattice import as_field, boundary_mask, cell_gradient
 
 
 def exponent_p(m: float) -> float:
@@ -71,7 +66,7 @@ def prefactor(m: float, K: float, U: float) -> float:
 
 def _gradients(elevation: ArrayLike, dx: float) -> tuple[NDArray, NDArray, float]:
     h = as_field(elevation, "elevation")
-    dx = spacing(dx)
+    dx = check_spacing(dx)
     G = cell_gradient(h, dx)
     return h, G, dx
 
