@@ -21,10 +21,10 @@ from landvar.variational.claims.select import (
     _g,
     _lem,
     _m_label,
-    _negligible_diffusion,
     _none,
     _num,
     _ocn,
+    negligible_diffusion,
 )
 from landvar.variational.similarity import ks_distance
 
@@ -96,7 +96,7 @@ def measure_beta(diags: Diagnostics, claim: Claim) -> Measurement:
             + (f" ± {lb.std():.3f}" if lb.size > 1 else "")
         )
     lem = _finite(
-        [_num(d, "beta") for d in _lem(diags) if _num(d, "m") == 0.5 and _negligible_diffusion(d)]
+        [_num(d, "beta") for d in _lem(diags) if _num(d, "m") == 0.5 and negligible_diffusion(d)]
     )
     if lem.size:
         notes.append(f"LEM m = 0.5: β = {lem.mean():.3f} ± {lem.std():.3f}")
@@ -126,7 +126,7 @@ def measure_similarity(diags: Diagnostics, claim: Claim) -> Measurement:
             [
                 d
                 for d in _lem(diags)
-                if _num(d, "m") == m and _negligible_diffusion(d) and np.isfinite(_num(d, "beta"))
+                if _num(d, "m") == m and negligible_diffusion(d) and np.isfinite(_num(d, "beta"))
             ]
         )
         if o and lm:

@@ -69,19 +69,15 @@ def _diffusive(d: Mapping[str, object]) -> bool:
     return _erosion(d) and _num(d, "D") > 0.0
 
 
-def _negligible_diffusion(d: Mapping[str, object]) -> bool:
-    if _d0(d):
-        return True
-    share = _num(d, "diffusion_share_abs")  # NaN (not recorded) compares False
-    return _diffusive(d) and share <= NEGLIGIBLE_DIFFUSION_SHARE
-
-
 def negligible_diffusion(d: Mapping[str, object]) -> bool:
     """Whether a diagnostics dict is an eroding run the D = 0 theory applies to: D = 0, or
     D > 0 with diffusion supporting at most :data:`NEGLIGIBLE_DIFFUSION_SHARE` of Σh (the grid
     identity's diffusion term without cancellation). The runs of the second-variation, dual
     and OCN-comparison claims, and of the supplementary figures that show them."""
-    return _negligible_diffusion(d)
+    if _d0(d):
+        return True
+    share = _num(d, "diffusion_share_abs")  # NaN (not recorded) compares False
+    return _diffusive(d) and share <= NEGLIGIBLE_DIFFUSION_SHARE
 
 
 def _finite(values: Sequence[float]) -> np.ndarray:

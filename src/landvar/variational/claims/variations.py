@@ -21,10 +21,10 @@ from landvar.variational.claims.select import (
     _g,
     _lem,
     _m_label,
-    _negligible_diffusion,
     _none,
     _num,
     _ocn,
+    negligible_diffusion,
 )
 
 
@@ -32,7 +32,7 @@ def _sv_runs(diags: Diagnostics) -> list[Mapping[str, object]]:
     return [
         d
         for d in _lem(diags)
-        if _negligible_diffusion(d) and _num(d, "m") != 1.0 and _arr(d, "sv_along_fd").size
+        if negligible_diffusion(d) and _num(d, "m") != 1.0 and _arr(d, "sv_along_fd").size
     ]
 
 
@@ -177,7 +177,7 @@ def measure_dual(diags: Diagnostics, claim: Claim) -> Measurement:
     runs = [
         d
         for d in _lem(diags)
-        if _negligible_diffusion(d)
+        if negligible_diffusion(d)
         and _num(d, "m") != 1.0
         and np.isfinite(_num(d, "dual_frac_increase_nonneutral"))
     ]
@@ -270,7 +270,7 @@ def measure_m1_saddle(diags: Diagnostics, claim: Claim) -> Measurement:
     runs = [
         d
         for d in _lem(diags)
-        if _negligible_diffusion(d)
+        if negligible_diffusion(d)
         and _num(d, "m") == 1.0
         and _num(d, "dual_n_valid") > 0
         and np.isfinite(_num(d, "dual_frac_increase"))
