@@ -8,11 +8,14 @@ dynamic import in the package), every ``import`` and ``from ... import`` stateme
 a module (also those inside functions, which the commands use to import lazily) that names a
 module of the package adds that module, and importing a module adds every package above it
 that has an ``__init__.py`` (Python runs it first). ``from pkg import name`` adds ``pkg.name``
-when it is a submodule. The closure is an over-approximation at module granularity: a command that
-imports a module on one branch only depends on it for every invocation.
+when it is a submodule, and the module that defines ``name`` when ``pkg`` is a lazy face
+(:mod:`landvar._lazy`); ``import pkg`` of a lazy face adds the modules of all its names, which
+the code may then reach as attributes. The bodies of ``if TYPE_CHECKING:`` never run and are not
+followed. The closure is an over-approximation at module granularity: a command that imports a
+module on one branch only depends on it for every invocation.
 
-Only the standard library is used, and nothing of the package is imported, so Snakemake can
-compute the hashes while it parses the workflow without compiling any numba code.
+Only the standard library and :mod:`landvar._lazy` (standard library only) are used, so Snakemake
+can compute the hashes while it parses the workflow without compiling any numba code.
 """
 
 from __future__ import annotations
@@ -22,6 +25,8 @@ import hashlib
 from collections.abc import Callable, Iterable, Iterator
 from functools import lru_cache
 from pathlib import Path
+
+from landvar._lazy import _is_type_checking, lazy_names
 
 PACKAGE = "landvar"
 
@@ -64,29 +69,42 @@ def _resolve_relative(module: str, is_package: bool, level: int, target: str | N
 
 
 @lru_cache(maxsize=1024)
-def _imported_names(module: str, is_package: bool, source: bytes) -> frozenset[str]:
-    """Dotted names that the import statements of ``module`` (source ``source``) refer to.
+def _imported_names(
+    module: str, is_package: bool, source: bytes
+) -> tuple[frozenset[str], frozenset[str], frozenset[tuple[str, str]]]:
+    """What the import statements of ``module`` (source ``source``) that can run refer to.
 
-    For ``from a.b import c`` both ``a.b`` and ``a.b.c`` are returned (``c`` may be a submodule
-    or an attribute; callers keep the names that are modules). Cached by content.
+    Returns ``(imported, bases, from_names)``: the dotted names of ``import a.b`` statements,
+    the bases of ``from`` imports, and the ``(base, name)`` pairs of ``from base import name``
+    (``name`` may be a submodule, an attribute, or a name of a lazy face; :func:`_closure`
+    tells them apart). Cached by content.
     """
     tree = ast.parse(source)
-    names: set[str] = set()
+    imported: set[str] = set()
+    bases: set[str] = set()
+    pairs: set[tuple[str, str]] = set()
     for node in _statements(tree):
         if isinstance(node, ast.Import):
-            names.update(alias.name for alias in node.names)
+            imported.update(alias.name for alias in node.names)
         elif isinstance(node, ast.ImportFrom):
             if node.level:
                 base = _resolve_relative(module, is_package, node.level, node.module)
             else:
                 base = node.module or ""
-            names.add(base)
-            names.update(f"{base}.{alias.name}" for alias in node.names if alias.name != "*")
-    return frozenset(names)
+            bases.add(base)
+            pairs.update((base, alias.name) for alias in node.names if alias.name != "*")
+    return frozenset(imported), frozenset(bases), frozenset(pairs)
+
+
+@lru_cache(maxsize=256)
+def _lazy_face(package: str, source: bytes) -> frozenset[tuple[str, str]]:
+    """(name, module) of each name a lazy package face imports on first use (landvar._lazy)."""
+    return frozenset((name, module) for name, (module, _) in lazy_names(source, package).items())
 
 
 def _statements(tree: ast.AST) -> Iterator[ast.stmt]:
-    """Every statement of a module, nested ones (in functions, classes, if/try/with) included.
+    """Every statement of a module that can run, nested ones (in functions, classes,
+    if/try/with) included; the bodies of ``if TYPE_CHECKING:`` never run and are skipped.
 
     Imports are statements, so expressions need not be visited (ast.walk would be ~10x slower).
     """
@@ -94,6 +112,8 @@ def _statements(tree: ast.AST) -> Iterator[ast.stmt]:
     while todo:
         node = todo.pop()
         for field in ("body", "orelse", "finalbody", "handlers", "cases"):
+            if field == "body" and isinstance(node, ast.If) and _is_type_checking(node.test):
+                continue
             for child in getattr(node, field, ()):
                 if isinstance(child, ast.stmt):
                     yield child
@@ -133,6 +153,11 @@ def _closure(
     source: Callable[[str], bytes],
     root: Path | None,
 ) -> set[str]:
+    def face(name: str) -> dict[str, str]:
+        if name not in modules or not _is_package(modules[name]):
+            return {}
+        return dict(_lazy_face(name, source(name)))
+
     seen: set[str] = set()
     todo = list(roots)
     while todo:
@@ -144,9 +169,20 @@ def _closure(
         seen.add(name)
         # packages without __init__.py (namespace packages) run no code of their own
         todo.extend(p for p in _parents(name) if p in modules and p not in seen)
-        for ref in _imported_names(name, _is_package(modules[name]), source(name)):
-            if ref in modules and ref not in seen:
-                todo.append(ref)
+        imported, bases, pairs = _imported_names(name, _is_package(modules[name]), source(name))
+        refs = set(imported) | bases
+        bound = set(imported)  # modules bound to a name, whose attributes the code may use
+        for base, attr in pairs:
+            if f"{base}.{attr}" in modules:  # a submodule
+                refs.add(f"{base}.{attr}")
+                bound.add(f"{base}.{attr}")
+            lazy = face(base)
+            if attr in lazy:  # a lazy face's name: its module alone
+                refs.add(lazy[attr])
+        # a lazy face bound to a name (``import pkg``) can reach all its names as attributes
+        for ref in bound:
+            refs.update(face(ref).values())
+        todo.extend(ref for ref in refs if ref in modules and ref not in seen)
     return seen
 
 

@@ -39,15 +39,6 @@ def test_parameter_files_are_written_without_numerics(tmp_path: Path) -> None:
     assert out.exists()
 
 
-def test_the_lem_package_face_resolves_every_public_name() -> None:
-    import landvar.lem as lem
-
-    for name in lem.__all__:
-        value = getattr(lem, name)
-        assert value.__module__ == f"landvar.lem.{lem._NAMES[name]}", name
-    assert set(lem.__all__) <= set(dir(lem))
-
-
 def test_route_command(tmp_path: Path) -> None:
     grid = RasterGrid(7, 9, 2.0)
     z = np.random.default_rng(3).random(grid.shape)

@@ -21,7 +21,8 @@ FILES = {
     "cli.py": (
         "import importlib\n"
         "COMMANDS: dict[str, tuple[str, str]] = {\n"
-        "    'go': ('go', 'help'), 'plot': ('plot_cmd', 'help')}\n"
+        "    'go': ('go', 'help'), 'plot': ('plot_cmd', 'help'), 'pick': ('pick', 'help'),\n"
+        "    'whole': ('whole', 'help'), 'alias': ('alias', 'help')}\n"
         "def main():\n"
         "    importlib.import_module('landvar.commands.go')\n"
     ),
@@ -37,6 +38,27 @@ FILES = {
         "        pass\n"
     ),
     "commands/plot_cmd.py": "from landvar.draw import style\n",  # namespace package
+    "commands/pick.py": (
+        "from typing import TYPE_CHECKING\n"
+        "from landvar.face import A\n"  # a lazy face's name: its module alone
+        "if TYPE_CHECKING:\n"
+        "    import landvar.unused\n"  # never runs
+        "else:\n"
+        "    import landvar.extra\n"  # runs
+    ),
+    "commands/whole.py": "import landvar.face\n",  # bound: any name, as an attribute
+    "commands/alias.py": "from landvar.face import Bee\n",
+    "face/__init__.py": (
+        "from typing import TYPE_CHECKING\n"
+        "from landvar._lazy import attach\n"  # not a module of this synthetic package
+        "if TYPE_CHECKING:\n"
+        "    from landvar.face.a import A\n"
+        "    from .b import B as Bee\n"
+        "__getattr__, __dir__, __all__ = attach(__name__, __file__)\n"
+    ),
+    "face/a.py": "import landvar.grid\n",
+    "face/b.py": "",
+    "face/c.py": "",
     "io.py": "import os\nimport numpy as np\n",
     "num/__init__.py": "from .solver import solve\n",
     "num/solver.py": "from . import _kernels\n",
@@ -87,6 +109,27 @@ def test_closure_follows_every_import_form(package: Path) -> None:
     assert "landvar.num" not in plot and "landvar.unused" not in plot
 
 
+def test_a_lazy_face_adds_only_the_modules_of_the_names_imported_from_it(package: Path) -> None:
+    base = {"landvar", "landvar.__main__", "landvar.cli", "landvar.commands", "landvar.face"}
+    pick = sources.command_closure("pick", package)
+    assert pick == base | {
+        "landvar.commands.pick",
+        "landvar.face.a",
+        "landvar.grid",
+        "landvar.extra",
+    }
+    assert sources.command_closure("alias", package) == base | {
+        "landvar.commands.alias",
+        "landvar.face.b",
+    }
+    assert sources.command_closure("whole", package) == base | {
+        "landvar.commands.whole",
+        "landvar.face.a",
+        "landvar.face.b",
+        "landvar.grid",
+    }
+
+
 def test_unknown_command(package: Path) -> None:
     with pytest.raises(ValueError, match="no command 'nope'"):
         sources.command_closure("nope", package)
@@ -119,22 +162,31 @@ def test_all_hashes_at_once_equal_each_closure_hashed_from_its_files(package: Pa
         sources.command_hashes(package, commands=["go", "nope"])
 
 
-def test_the_cli_and_the_lazy_lem_face_are_the_only_dynamic_imports_of_landvar() -> None:
-    """The closure cannot follow ``importlib.import_module``; the CLI's one (the command
-    module) is an entry point of every closure, and every module ``landvar.lem`` imports
-    lazily is also imported statically there (under TYPE_CHECKING), so any closure that
-    reaches the package reaches them. A third one would need the same."""
-    import landvar.lem as lem
+def test_the_cli_and_the_lazy_faces_are_the_only_dynamic_imports_of_landvar() -> None:
+    """The closure cannot follow ``importlib.import_module``. The CLI's one (the command
+    module) is an entry point of every closure; landvar._lazy's imports the names of a lazy
+    package face, each of which the face lists as a static import under TYPE_CHECKING, which
+    the closure follows to the name's module. A third one would need the same."""
+    from landvar._lazy import lazy_names
 
     found = {
         name: lines
         for name, path in sources.package_modules().items()
         if (lines := sources.dynamic_imports(path))
     }
-    assert set(found) == {"landvar.cli", "landvar.lem"}, found
-    lazy = {f"landvar.lem.{module}" for module in lem._NAMES.values()}
-    assert lazy <= sources.import_closure(["landvar.lem"])
-    assert lazy <= sources.command_closure("lem-params")
+    assert set(found) == {"landvar.cli", "landvar._lazy"}, found
+    modules = sources.package_modules()
+    faces = {}
+    for name, path in modules.items():
+        text = path.read_text(encoding="utf-8")
+        if path.name == "__init__.py" and "attach(__name__, __file__)" in text:
+            faces[name] = lazy_names(text, name)
+    assert set(faces) == {"landvar.lem", "landvar.variational"}
+    for name, names in faces.items():
+        assert names, name
+        for public, (module, _) in names.items():
+            assert module in modules, (name, public, module)  # a module the closure knows
+    assert sources.command_closure("lem-params") >= {"landvar.lem.params", "landvar._lazy"}
 
 
 def test_every_command_of_the_cli_has_a_closure() -> None:

@@ -12,14 +12,15 @@ when the residual of the steady-state equation satisfies ``max|R| <= tol * U``.
 (True, 1)
 """
 
-import importlib
 from typing import TYPE_CHECKING
 
-# The public names are imported from their modules on first use (PEP 562): `landvar
-# lem-params` needs LEMParams only, and importing the solver with it (numba, scipy) took 1.5 s
-# of every parameter job of the pipeline. The static imports below never run; they name the
-# modules for type checkers and for the import closure that hashes a command's code
-# (landvar.sources), which cannot follow importlib.
+from landvar._lazy import attach
+
+# The public names are imported from their modules on first use (PEP 562, landvar._lazy):
+# `landvar lem-params` needs LEMParams only, and importing the solver with it (numba, scipy)
+# took 1.5 s of every parameter job of the pipeline. The block below never runs; it names each
+# public object's module for type checkers, for attach, and for the import closure that hashes
+# a command's code (landvar.sources), which follows `from landvar.lem import X` to X's module.
 if TYPE_CHECKING:
     from landvar.lem.params import LEMParams
     from landvar.lem.policy import SolverPolicy
@@ -34,33 +35,4 @@ if TYPE_CHECKING:
     )
     from landvar.lem.spectrum import Spectrum, steady_state_spectrum
 
-#: public name -> the module of this package that defines it
-_NAMES = {
-    "LEMParams": "params",
-    "LEMResult": "result",
-    "Recurrence": "recurrence",
-    "SolverPolicy": "policy",
-    "Spectrum": "spectrum",
-    "TrajectorySketch": "recurrence",
-    "evolve": "solver",
-    "initial_surface": "solver",
-    "params_from_dataset": "result",
-    "routed_residual": "solver",
-    "solve_steady_state": "solver",
-    "steady_state_residual": "solver",
-    "steady_state_spectrum": "spectrum",
-}
-__all__ = sorted(_NAMES)
-
-
-def __getattr__(name: str) -> object:
-    module = _NAMES.get(name)
-    if module is None:
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"{__name__}.{module}"), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted([*globals(), *_NAMES])
+__getattr__, __dir__, __all__ = attach(__name__, __file__)

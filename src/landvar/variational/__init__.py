@@ -20,33 +20,23 @@ The functions ``exceedance.exceedance`` and ``second_variation.second_variation`
 re-exported here: they share their module's name and would shadow it.
 """
 
-from landvar.exceedance import fit_exceedance_exponent
-from landvar.variational.claims import REGISTRY, evaluate, render_markdown
-from landvar.variational.diagnose import diagnose_network, diagnose_steady_state
-from landvar.variational.dual import d8_receivers, dual_test, network_energy
-from landvar.variational.identities import continuum_identities, grid_identities
-from landvar.variational.invariance import invariance_statistics, mean_elevation_statistics
-from landvar.variational.k0 import k0_functionals, solve_poisson
-from landvar.variational.second_variation import second_variation_fd, smooth_mode_spectrum
-from landvar.variational.similarity import compare_area_distributions
+from typing import TYPE_CHECKING
 
-__all__ = [
-    "REGISTRY",
-    "compare_area_distributions",
-    "continuum_identities",
-    "d8_receivers",
-    "diagnose_network",
-    "diagnose_steady_state",
-    "dual_test",
-    "evaluate",
-    "fit_exceedance_exponent",
-    "grid_identities",
-    "invariance_statistics",
-    "k0_functionals",
-    "mean_elevation_statistics",
-    "network_energy",
-    "render_markdown",
-    "second_variation_fd",
-    "smooth_mode_spectrum",
-    "solve_poisson",
-]
+from landvar._lazy import attach
+
+# A lazy face (landvar._lazy): importing one module of the package, as every command does,
+# runs this file, and eager imports here put the whole package (the claims registry among it)
+# in every such command's import closure, so that editing a claim reran the diagnostics and
+# the stability analyses. The block never runs; attach reads it.
+if TYPE_CHECKING:
+    from landvar.exceedance import fit_exceedance_exponent
+    from landvar.variational.claims import REGISTRY, evaluate, render_markdown
+    from landvar.variational.diagnose import diagnose_network, diagnose_steady_state
+    from landvar.variational.dual import d8_receivers, dual_test, network_energy
+    from landvar.variational.identities import continuum_identities, grid_identities
+    from landvar.variational.invariance import invariance_statistics, mean_elevation_statistics
+    from landvar.variational.k0 import k0_functionals, solve_poisson
+    from landvar.variational.second_variation import second_variation_fd, smooth_mode_spectrum
+    from landvar.variational.similarity import compare_area_distributions
+
+__getattr__, __dir__, __all__ = attach(__name__, __file__)
