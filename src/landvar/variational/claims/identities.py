@@ -20,6 +20,7 @@ from landvar.variational.claims.select import (
     _none,
     _num,
 )
+from landvar.variational.invariance import invariance_statistics
 
 
 def _identity(
@@ -74,48 +75,48 @@ def measure_ocn_energy(diags: Diagnostics, claim: Claim) -> Measurement:
 
 def measure_m1_invariance(diags: Diagnostics, claim: Claim) -> Measurement:
     """Judged on every run's value, not on the spread alone: "the same mean elevation U/K"
-    needs K·mean(h)/U = 1 on each network (which bounds the spread too)."""
+    needs K·mean(h)/U = 1 on each network (which bounds the spread too). Networks are compared
+    within a group of runs on one grid with one U and K (:func:`invariance_statistics`)."""
     runs = [
         d
         for d in _lem(diags)
         if _d0(d) and _num(d, "m") == 1.0 and np.isfinite(_num(d, "mean_h_interior"))
     ]
-    groups: dict[tuple[int, int], list] = {}
+    groups: dict[tuple[int, int, float, float], list] = {}
     for d in runs:
-        groups.setdefault((int(_num(d, "ny")), int(_num(d, "nx"))), []).append(d)
-    groups = {k: v for k, v in groups.items() if len(v) >= 2}
-    if not groups:
+        key = (int(_num(d, "ny")), int(_num(d, "nx")), _num(d, "U"), _num(d, "K"))
+        groups.setdefault(key, []).append(d)
+    stats = [
+        invariance_statistics(
+            [_num(d, "mean_h_trapezoid") for d in group],
+            [_num(d, "mean_h_interior") for d in group],
+            [_num(d, "mean_F") for d in group],
+            U,
+            K,
+        )
+        for (_, _, U, K), group in groups.items()
+        if len(group) >= 2
+    ]
+    if not stats:
         return _none("fewer than 2 m = 1, D = 0 steady states on one grid")
-    spreads, f_spreads, values, grid_dev = [], [], [], []
-    for group in groups.values():
-        r = np.array([_num(d, "K") * _num(d, "mean_h_interior") / _num(d, "U") for d in group])
-        f = np.array([_num(d, "mean_F") for d in group])
-        spreads.append(float((r.max() - r.min()) / r.mean()))
-        f_spreads.append(float((f.max() - f.min()) / f.mean()))
-        values.extend(r)
-        grid_dev.append(float(np.max(np.abs(r / f - 1.0))))
-    vals = np.array(values)
+    vals = np.concatenate([st["ratio_interior"] for st in stats])
+    trap = np.concatenate([st["ratio_trapezoid"] for st in stats])
     off = float(np.max(np.abs(vals - 1.0)))
-    spread = max(spreads)
+    spread = max(st["ratio_interior_spread"] for st in stats)
+    f_spread = max(st["mean_F_spread"] for st in stats)
+    grid_dev = max(float(np.max(np.abs(st["ratio_grid"] - 1.0))) for st in stats)
     n = vals.size
-    trap = np.array(
-        [
-            _num(d, "K") * _num(d, "mean_h_trapezoid") / _num(d, "U")
-            for g in groups.values()
-            for d in g
-        ]
-    )
     return Measurement(
         off,
         spread,
         n,
         off <= claim.tolerance,
-        bool(max(grid_dev) <= claim.corrected_tolerance),
+        bool(grid_dev <= claim.corrected_tolerance),
         f"K·mean(h)/U = {_g(vals.mean())} ± {_g(vals.std())} ({n} runs): max |K·mean(h)/U − 1| "
         f"= {_e(off)}; spread (max−min)/mean over networks {_e(spread)}",
         f"interior-node means; trapezoid (continuum) means give {_g(trap.mean())}. "
-        f"The spread of the link factor mean(F) over the same networks is {_e(max(f_spreads))}; "
-        f"K·mean(h)/(U·mean F) − 1 up to {_e(max(grid_dev))}",
+        f"The spread of the link factor mean(F) over the same networks is {_e(f_spread)}; "
+        f"K·mean(h)/(U·mean F) − 1 up to {_e(grid_dev)}",
     )
 
 
