@@ -13,6 +13,7 @@ Opt-in like every cluster test (``LANDVAR_CLUSTER_TESTS=1``, root); the cluster 
 
 from __future__ import annotations
 
+import os
 import re
 import sys
 import time
@@ -129,8 +130,9 @@ def slurm_profile(slurm_cluster: dict[str, str], tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def job_env(tmp_path_factory) -> dict[str, str]:
-    cache = tmp_path_factory.mktemp("numba-cache")
-    return {"NUMBA_CACHE_DIR": str(cache), "HDF5_USE_FILE_LOCKING": "FALSE"}
+    # the caller's cache if it set one (.ci/run shares one with make test), else a new one
+    cache = os.environ.get("NUMBA_CACHE_DIR") or str(tmp_path_factory.mktemp("numba-cache"))
+    return {"NUMBA_CACHE_DIR": cache, "HDF5_USE_FILE_LOCKING": "FALSE"}
 
 
 @pytest.fixture(scope="module")

@@ -8,8 +8,10 @@ command's static import closure. Two checks, neither trusting that closure:
   (commands read from Snakemake's own shell lines), so no module a job runs can change
   without rerunning it;
 - for *every* module of the package, appending a comment to it in a copy of the repository
-  makes ``snakemake -n`` plan exactly the rules whose command's closure holds it, plus what
-  depends on them (Snakemake's rule graph), and nothing when no command reaches it.
+  changes the hash of exactly the commands whose closure holds it, and makes ``snakemake -n``
+  plan exactly their rules plus what depends on them (Snakemake's rule graph), and nothing when
+  no command reaches it. The plan is a function of which rules' hashes changed, so it is asked
+  of Snakemake once per distinct set of changed commands, for its first module by name.
 """
 
 from __future__ import annotations
@@ -113,11 +115,37 @@ def test_changing_any_module_reruns_exactly_the_rules_that_run_it(
     rule_command, _ = _rule_commands(work)
     downstream = _downstream(work)
     modules = sorted(sources.package_modules())
+    commands = sorted(set(rule_command.values()))
+    closures = {c: sources.command_closure(c) for c in commands}
     workers = 3
     repos = [_copy_sources(tmp_path / f"repo{i}") for i in range(workers)]
     # the copies hold the same bytes as the repository the run was made with: nothing to do
     env = {"PYTHONPATH": str(repos[0] / "src")}
     assert planned_jobs(work, "--nolock", env=env) == {}
+    before = sources.command_hashes(repos[0] / "src" / "landvar", commands)
+
+    # Every module, by the hashes the Snakefile reads: touching it changes the hash of exactly
+    # the commands whose closure holds it. Snakemake's plan depends only on which rules' hash
+    # params changed, so one module of each set of changed commands is then touched for
+    # snakemake -n (a plan per module took ~90 dry runs; there are ~30 distinct sets).
+    changed: dict[str, frozenset[str]] = {}
+    for module in modules:
+        path = sources.package_modules(repos[0] / "src" / "landvar")[module]
+        original = path.read_bytes()
+        try:
+            path.write_bytes(original + b"\n# touched by test_rerun_triggers\n")
+            after = sources.command_hashes(repos[0] / "src" / "landvar", commands)
+        finally:
+            path.write_bytes(original)
+        changed[module] = frozenset(c for c in commands if after[c] != before[c])
+    wrong = {
+        m: (sorted(c), sorted(x for x in commands if m in closures[x]))
+        for m, c in changed.items()
+        if c != {x for x in commands if m in closures[x]}
+    }
+    assert not wrong, wrong
+    chosen = {cs: m for m, cs in sorted(changed.items(), reverse=True)}  # first by name wins
+    representatives = sorted(chosen.values())
 
     def plan_after_touching(index: int, module: str) -> tuple[str, set[str]]:
         repo = repos[index % workers]
@@ -133,25 +161,23 @@ def test_changing_any_module_reruns_exactly_the_rules_that_run_it(
     # each worker owns one copy of the repository; modules are dealt out round-robin and each
     # worker's share runs in order, so no copy is edited by two dry runs at once
     def worker(index: int) -> list[tuple[str, set[str]]]:
-        return [plan_after_touching(index, m) for m in modules[index::workers]]
+        return [plan_after_touching(index, m) for m in representatives[index::workers]]
 
     with ThreadPoolExecutor(max_workers=workers) as pool:
         planned = dict(pair for part in pool.map(worker, range(workers)) for pair in part)
 
     mismatches = {}
-    for module in modules:
-        direct = {
-            rule
-            for rule, command in rule_command.items()
-            if module in sources.command_closure(command)
-        }
+    for module in representatives:
+        direct = {rule for rule, command in rule_command.items() if command in changed[module]}
         expected = set(direct)
         for rule in direct:
             expected |= downstream[rule]
         if planned[module] != expected:
             mismatches[module] = (sorted(expected), sorted(planned[module]))
     assert not mismatches, mismatches
-    # the table is not vacuous: the core modules reach every rule, an unused one none
+    # the table is not vacuous: the core modules reach every rule, an unused one none, and
+    # the sets are many
     everything = set(rule_command) | {"all"}
-    assert planned["landvar.io"] == everything
-    assert planned["landvar.config"] == set()
+    assert planned[chosen[changed["landvar.io"]]] == everything
+    assert changed["landvar.config"] == frozenset()
+    assert len(representatives) >= 20, representatives
