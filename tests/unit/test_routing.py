@@ -18,6 +18,7 @@ import pytest
 from landvar.grid import RasterGrid
 from landvar.routing import (
     accumulate,
+    accumulate_graph,
     contributing_area,
     fill_depressions,
     route_dinf,
@@ -647,3 +648,14 @@ def test_fill_depressions_leaves_no_pit_and_keeps_draining_nodes():
     assert np.sum(filled != z) == 1
     with pytest.raises(ValueError, match="finite"):
         fill_depressions(np.where(interior, np.nan, 0.0))
+
+
+def test_accumulate_graph_sums_down_a_given_order_and_refuses_a_bad_one() -> None:
+    # a chain 0 -> 1 -> 2, node 3 sending 3/4 to 1 and 1/4 to 2: A = (1, 2.75, 4, 1)
+    rec = np.array([[1, -1], [2, -1], [-1, -1], [1, 2]])
+    prop = np.array([[1.0, 0.0], [1.0, 0.0], [0.0, 0.0], [0.75, 0.25]])
+    area = accumulate_graph([3, 0, 1, 2], rec, prop, np.ones(4))
+    np.testing.assert_array_equal(area, [1.0, 2.75, 4.0, 1.0])  # exact in binary
+    for bad in ([0, 1, 2], [0, 1, 1, 2], [0, 1, 2, 4], [-1, 0, 1, 2], [3, 0, 1, 2, 2]):
+        with pytest.raises(ValueError, match="order must list every node exactly once"):
+            accumulate_graph(bad, rec, prop, np.ones(4))

@@ -280,7 +280,10 @@ def accumulate_graph(
         raise ValueError(
             f"receivers {rec.shape} and proportions {prop.shape} must both be (N, w), N = {n}"
         )
-    if idx.size != n or not np.array_equal(np.sort(idx), np.arange(n)):
+    # a permutation of 0..n-1: in range, and each node counted once (O(n); sorting the order
+    # to compare cost 3x more, on every call of the stripe's ~10^4 evaluations)
+    in_range = idx.size == n and (n == 0 or (idx.min() >= 0 and idx.max() < n))
+    if not in_range or np.any(np.bincount(idx, minlength=n) != 1):
         raise ValueError("order must list every node exactly once")
     if rec.size and (rec.max() >= n or rec.min() < -1):
         raise ValueError(f"receivers must be flat indices in [0, {n}) or -1")
