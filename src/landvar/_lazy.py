@@ -21,7 +21,8 @@ from collections.abc import Callable
 from pathlib import Path
 
 
-def _is_type_checking(test: ast.expr) -> bool:
+def is_type_checking(test: ast.expr) -> bool:
+    """Whether an ``if`` test is ``TYPE_CHECKING`` (bare or as ``typing.TYPE_CHECKING``)."""
     return (isinstance(test, ast.Name) and test.id == "TYPE_CHECKING") or (
         isinstance(test, ast.Attribute) and test.attr == "TYPE_CHECKING"
     )
@@ -36,7 +37,7 @@ def lazy_names(source: bytes | str, package: str) -> dict[str, tuple[str, str]]:
     """
     out: dict[str, tuple[str, str]] = {}
     for node in ast.parse(source).body:
-        if not (isinstance(node, ast.If) and _is_type_checking(node.test)):
+        if not (isinstance(node, ast.If) and is_type_checking(node.test)):
             continue
         for stmt in node.body:
             if not isinstance(stmt, ast.ImportFrom) or any(a.name == "*" for a in stmt.names):

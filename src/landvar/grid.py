@@ -48,8 +48,8 @@ def check_real(
 ) -> float:
     """Return ``value`` as a float after checking it is a real number (a bool is not).
 
-    The one number check of the package: every parameter check calls it, so that every
-    message reads the same.
+    The package's number check (the parameter dataclasses and the variational functions
+    call it), so that their messages read the same.
 
     Parameters
     ----------

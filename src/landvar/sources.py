@@ -22,11 +22,12 @@ from __future__ import annotations
 
 import ast
 import hashlib
-from collections.abc import Callable, Iterable, Iterator
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from functools import lru_cache
 from pathlib import Path
+from types import MappingProxyType
 
-from landvar._lazy import _is_type_checking, lazy_names
+from landvar._lazy import is_type_checking, lazy_names
 
 PACKAGE = "landvar"
 
@@ -97,9 +98,11 @@ def _imported_names(
 
 
 @lru_cache(maxsize=256)
-def _lazy_face(package: str, source: bytes) -> frozenset[tuple[str, str]]:
-    """(name, module) of each name a lazy package face imports on first use (landvar._lazy)."""
-    return frozenset((name, module) for name, (module, _) in lazy_names(source, package).items())
+def _lazy_face(package: str, source: bytes) -> Mapping[str, str]:
+    """Name -> module of each name a lazy package face imports on first use (landvar._lazy);
+    read-only, since the cache hands the same mapping to every caller."""
+    names = lazy_names(source, package)
+    return MappingProxyType({name: module for name, (module, _) in names.items()})
 
 
 def _statements(tree: ast.AST) -> Iterator[ast.stmt]:
@@ -112,7 +115,7 @@ def _statements(tree: ast.AST) -> Iterator[ast.stmt]:
     while todo:
         node = todo.pop()
         for field in ("body", "orelse", "finalbody", "handlers", "cases"):
-            if field == "body" and isinstance(node, ast.If) and _is_type_checking(node.test):
+            if field == "body" and isinstance(node, ast.If) and is_type_checking(node.test):
                 continue
             for child in getattr(node, field, ()):
                 if isinstance(child, ast.stmt):
@@ -153,10 +156,10 @@ def _closure(
     source: Callable[[str], bytes],
     root: Path | None,
 ) -> set[str]:
-    def face(name: str) -> dict[str, str]:
+    def face(name: str) -> Mapping[str, str]:
         if name not in modules or not _is_package(modules[name]):
             return {}
-        return dict(_lazy_face(name, source(name)))
+        return _lazy_face(name, source(name))
 
     seen: set[str] = set()
     todo = list(roots)

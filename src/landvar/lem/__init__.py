@@ -18,9 +18,9 @@ from landvar._lazy import attach
 
 # The public names are imported from their modules on first use (PEP 562, landvar._lazy):
 # `landvar lem-params` needs LEMParams only, and importing the solver with it (numba, scipy)
-# took 1.5 s of every parameter job of the pipeline. The block below never runs; it names each
-# public object's module for type checkers, for attach, and for the import closure that hashes
-# a command's code (landvar.sources), which follows `from landvar.lem import X` to X's module.
+# would slow every parameter job. The block below never runs; it names each public object's
+# module for type checkers, for attach, and for the import closure that hashes a command's
+# code (landvar.sources), which follows `from landvar.lem import X` to X's module.
 if TYPE_CHECKING:
     from landvar.lem.params import LEMParams
     from landvar.lem.policy import SolverPolicy

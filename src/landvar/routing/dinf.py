@@ -280,8 +280,8 @@ def accumulate_graph(
         raise ValueError(
             f"receivers {rec.shape} and proportions {prop.shape} must both be (N, w), N = {n}"
         )
-    # a permutation of 0..n-1: in range, and each node counted once (O(n); sorting the order
-    # to compare cost 3x more, on every call of the stripe's ~10^4 evaluations)
+    # a permutation of 0..n-1: in range, and each node counted once; O(n), not a sort, since
+    # the periodic stripe calls this on every evaluation of its residual
     in_range = idx.size == n and (n == 0 or (idx.min() >= 0 and idx.max() < n))
     if not in_range or np.any(np.bincount(idx, minlength=n) != 1):
         raise ValueError("order must list every node exactly once")

@@ -24,10 +24,10 @@ from typing import TYPE_CHECKING
 
 from landvar._lazy import attach
 
-# A lazy face (landvar._lazy): importing one module of the package, as every command does,
-# runs this file, and eager imports here put the whole package (the claims registry among it)
-# in every such command's import closure, so that editing a claim reran the diagnostics and
-# the stability analyses. The block never runs; attach reads it.
+# A lazy face (landvar._lazy): importing any module of the package runs this file, so eager
+# imports here would put the whole package (the claims registry among it) in the import
+# closure, and the rerun trigger, of every command that uses one of its modules. The block
+# never runs; attach reads it.
 if TYPE_CHECKING:
     from landvar.exceedance import fit_exceedance_exponent
     from landvar.variational.claims import REGISTRY, evaluate, render_markdown
